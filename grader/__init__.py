@@ -1,0 +1,1 @@
+"""The course's auto-grader: question suites, an isolated judge, and the CLI."""
