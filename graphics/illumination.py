@@ -1,0 +1,441 @@
+"""The Phong illumination model and its extensions.
+
+The lecture's local model sets the intensity of a surface point from the
+light and the material::
+
+    I = I_a k_a + I_d k_d (l·n) + I_s k_s (v·r)^f
+
+with unit vectors n (normal), l (towards the light), v (towards the viewer)
+and r, the reflection of l about n (:func:`reflect`). The extensions, in the
+lecture's order: emissive light ``k_e``, light-source attenuation ``f_att``
+on the diffuse *and* specular terms (:func:`attenuation`), and coloured
+lights, where every intensity and coefficient is an RGB triple and the
+equation holds per channel. :func:`phong_intensity` is the equation;
+:class:`Light`, :class:`Material` and :func:`shade` apply it to many points
+and several lights.
+
+As the errata say, a light behind the surface gives nothing: the model uses
+``max(0, l·n)`` and ``max(0, v·r)``, and no specular term where ``l·n <= 0``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from graphics._checks import (
+    check_array,
+    check_nonzero,
+    check_range,
+    check_scalar,
+    check_vector,
+    normalize,
+)
+
+__all__ = ["reflect", "phong_intensity", "attenuation", "Light", "Material", "shade"]
+
+
+def _directions(x: Any, name: str) -> np.ndarray:
+    """Unit vectors from one vector (3,) or rows (N, 3)."""
+    return normalize(check_array(x, name, [(3,), ("N", 3)]), name)
+
+
+def reflect(l: Any, n: Any) -> np.ndarray:  # noqa: E741 - the lecture's name
+    """Reflect ``l`` about the normal ``n``: ``r = 2 (n·l) n - l``.
+
+    ``n`` is normalized first (the formula needs a unit normal); ``l`` is
+    not, so ``r`` has the length of ``l`` and, for unit ``l``, is unit too.
+
+    Parameters
+    ----------
+    l : array_like, shape (3,) or (N, 3)
+        Vectors pointing away from the surface (towards the light).
+    n : array_like, shape (3,) or (N, 3)
+        Normals, non-zero; broadcast against ``l``.
+
+    Returns
+    -------
+    numpy.ndarray, shape (3,) or (N, 3)
+        The reflected vectors.
+
+    Raises
+    ------
+    ValueError
+        If a shape is wrong, the row counts differ, or a normal is zero.
+
+    Examples
+    --------
+    >>> reflect([1.0, 1.0, 0.0], [0.0, 2.0, 0.0])
+    array([-1.,  1.,  0.])
+    """
+    l = check_array(l, "l", [(3,), ("N", 3)])  # noqa: E741
+    n = _directions(n, "n")
+    _check_rows(("l", l), ("n", n))
+    return 2.0 * _dot(n, l)[..., None] * n - l
+
+
+def _dot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Row-wise dot products; einsum avoids the slow strided sum over a last axis of 3."""
+    return np.einsum("...i,...i->...", a, b)
+
+
+def _check_rows(*named: tuple[str, np.ndarray]) -> None:
+    """Arrays of shape (3,) or (N, 3) broadcast only if every N is the same."""
+    counts = {name: a.shape[0] for name, a in named if a.ndim == 2}
+    if len(set(counts.values())) > 1:
+        listed = ", ".join(f"{name} has {count}" for name, count in counts.items())
+        raise ValueError(f"{', '.join(counts)} must have the same number of rows; {listed}")
+
+
+def _lambert_and_specular(
+    n: np.ndarray,
+    l: np.ndarray,  # noqa: E741 - the lecture's name
+    v: np.ndarray,
+    shininess: float,
+) -> tuple[np.ndarray, np.ndarray]:
+    """``max(0, l·n)`` and ``max(0, v·r)^f`` (0 where ``l·n <= 0``) for unit vectors."""
+    ln = _dot(l, n)
+    r = 2.0 * ln[..., None] * n - l
+    vr = np.maximum(_dot(v, r), 0.0)
+    specular = np.where(ln > 0.0, vr**shininess, 0.0)
+    return np.maximum(ln, 0.0), specular
+
+
+def _channels(x: Any, name: str, high: float = np.inf) -> np.ndarray:
+    """An intensity or coefficient: a scalar or an RGB triple, non-negative."""
+    return check_range(check_array(x, name, [(), (3,)]), name, 0.0, high)
+
+
+def phong_intensity(
+    n: Any,
+    l: Any,  # noqa: E741 - the lecture's name
+    v: Any,
+    ia: Any,
+    id: Any,
+    is_: Any,
+    ka: Any,
+    kd: Any,
+    ks: Any,
+    shininess: float,
+    ke: Any = 0.0,
+    f_att: Any = 1.0,
+) -> np.ndarray:
+    """The Phong illumination equation with emission and attenuation.
+
+    ``I = ke + ia·ka + f_att·(id·kd·max(0, l·n) + is_·ks·max(0, v·r)^shininess)``
+    with ``r = reflect(l, n)`` and the specular term 0 where ``l·n <= 0``.
+    ``n``, ``l`` and ``v`` are normalized inside, so any non-zero lengths do.
+
+    Parameters
+    ----------
+    n, l, v : array_like, shape (3,) or (N, 3)
+        Normal, direction towards the light, direction towards the viewer; one
+        vector or one per point (the row counts must agree).
+    ia, id, is_ : float or array_like, shape (3,)
+        Ambient, diffuse and specular light intensities, non-negative; a
+        triple is an RGB light.
+    ka, kd, ks : float or array_like, shape (3,)
+        Ambient, diffuse and specular material coefficients in [0, 1].
+    shininess : float
+        The specular exponent f, at least 0 (larger means a smaller highlight).
+    ke : float or array_like, shape (3,), optional
+        Emissive coefficient in [0, 1]: light of the material's own.
+    f_att : float or array_like, shape (N,), optional
+        Attenuation factor in [0, 1] (see :func:`attenuation`); one, or one
+        per point.
+
+    Returns
+    -------
+    numpy.ndarray
+        The intensity, shape ``P + C``: ``P`` is ``()`` for single vectors or
+        ``(N,)`` for rows, ``C`` is ``()`` when every intensity and
+        coefficient is a scalar or ``(3,)`` when any is RGB. Single vectors
+        and scalars give a 0-d array.
+
+    Raises
+    ------
+    ValueError
+        If a vector is zero or has the wrong shape, the row counts differ, or a
+        coefficient, intensity, ``shininess`` or ``f_att`` is out of range.
+
+    Examples
+    --------
+    Light straight above a surface facing up, seen from the mirror direction:
+
+    >>> up = [0.0, 0.0, 1.0]
+    >>> phong_intensity(up, up, up, 1.0, 1.0, 1.0, 0.1, 0.6, 0.3, 10.0)
+    array(1.)
+
+    A red light on a grey material, viewed from the side (no highlight):
+
+    >>> phong_intensity(up, up, [1.0, 0.0, 0.0], [0.2, 0.0, 0.0], [1.0, 0.0, 0.0],
+    ...                 1.0, 0.5, 0.5, 0.5, 100.0)
+    array([0.6, 0. , 0. ])
+    """
+    n, l, v = _directions(n, "n"), _directions(l, "l"), _directions(v, "v")  # noqa: E741
+    _check_rows(("n", n), ("l", l), ("v", v))
+    terms = {
+        name: _channels(x, name, high)
+        for name, x, high in [
+            ("ia", ia, np.inf),
+            ("id", id, np.inf),
+            ("is_", is_, np.inf),
+            ("ka", ka, 1.0),
+            ("kd", kd, 1.0),
+            ("ks", ks, 1.0),
+            ("ke", ke, 1.0),
+        ]
+    }
+    shininess = check_scalar(shininess, "shininess", low=0.0)
+    diffuse, specular = _lambert_and_specular(n, l, v, shininess)
+    rows = diffuse.shape
+    f_att = check_range(check_array(f_att, "f_att", [(), rows]), "f_att", 0.0, 1.0)
+    if any(t.ndim for t in terms.values()):
+        diffuse, specular, f_att = diffuse[..., None], specular[..., None], f_att[..., None]
+    lit = terms["id"] * terms["kd"] * diffuse + terms["is_"] * terms["ks"] * specular
+    return np.asarray(terms["ke"] + terms["ia"] * terms["ka"] + f_att * lit, dtype=np.float64)
+
+
+def attenuation(
+    distance: Any, constant: float = 0.0, linear: float = 0.0, quadratic: float = 1.0
+) -> np.ndarray:
+    """Light-source attenuation ``min(1, 1 / (c + l·d + q·d²))``.
+
+    The defaults give the lecture's ``1 / d²``; the ``min`` keeps a light
+    close to the surface from brightening it without bound.
+
+    Parameters
+    ----------
+    distance : float or array_like
+        Distances to the light, non-negative, any shape.
+    constant, linear, quadratic : float, optional
+        The coefficients c, l, q: non-negative and not all zero.
+
+    Returns
+    -------
+    numpy.ndarray
+        Factors in (0, 1], same shape as ``distance`` (0-d for a number).
+
+    Raises
+    ------
+    ValueError
+        If a distance or coefficient is negative or every coefficient is 0.
+
+    Examples
+    --------
+    >>> attenuation([0.5, 1.0, 2.0, 4.0])
+    array([1.    , 1.    , 0.25  , 0.0625])
+    >>> attenuation(3.0, constant=1.0, linear=1.0, quadratic=0.0)
+    array(0.25)
+    """
+    c = check_scalar(constant, "constant", low=0.0)
+    lin = check_scalar(linear, "linear", low=0.0)
+    q = check_scalar(quadratic, "quadratic", low=0.0)
+    if c == lin == q == 0.0:
+        raise ValueError("constant, linear and quadratic must not all be 0; got 0, 0, 0")
+    d = check_range(check_array(distance, "distance"), "distance", 0.0, np.inf)
+    denominator = c + (lin + q * d) * d
+    # min(1, 1/x) is 1 wherever x <= 1, which also covers x = 0 without dividing.
+    return np.asarray(1.0 / np.maximum(denominator, 1.0), dtype=np.float64)
+
+
+def _frozen(x: np.ndarray) -> np.ndarray:
+    x.flags.writeable = False
+    return x
+
+
+def _rgb(x: Any, name: str, high: float = np.inf) -> np.ndarray:
+    """A scalar or an RGB triple stored as a read-only array of shape (3,)."""
+    return _frozen(np.broadcast_to(_channels(x, name, high), (3,)).copy())
+
+
+@dataclass(frozen=True, eq=False)
+class Light:
+    """A point light with ambient, diffuse and specular intensities.
+
+    Each intensity is a non-negative scalar or an RGB triple (a coloured
+    light) and is stored as a read-only float64 array of shape (3,).
+    ``attenuation`` holds the (constant, linear, quadratic) coefficients of
+    :func:`attenuation`; the default (1, 0, 0) means no attenuation (use
+    (0, 0, 1) for the lecture's ``1 / d²``). Lights compare by identity.
+
+    Parameters
+    ----------
+    position : array_like, shape (3,)
+        Where the light is, in world space.
+    ambient, diffuse, specular : float or array_like, shape (3,), optional
+        The intensities I_a, I_d, I_s.
+    attenuation : array_like, shape (3,), optional
+        (constant, linear, quadratic), non-negative, not all zero.
+
+    Raises
+    ------
+    ValueError
+        If a value has the wrong shape or is out of range.
+
+    Examples
+    --------
+    >>> light = Light([0.0, 5.0, 0.0], diffuse=[1.0, 0.5, 0.5])
+    >>> light.diffuse
+    array([1. , 0.5, 0.5])
+    >>> light.ambient
+    array([0.1, 0.1, 0.1])
+    """
+
+    position: Any
+    ambient: Any = 0.1
+    diffuse: Any = 1.0
+    specular: Any = 1.0
+    attenuation: Any = (1.0, 0.0, 0.0)
+
+    def __post_init__(self) -> None:
+        set_ = object.__setattr__
+        set_(self, "position", _frozen(check_vector(self.position, "position", 3).copy()))
+        for name in ("ambient", "diffuse", "specular"):
+            set_(self, name, _rgb(getattr(self, name), name))
+        coefficients = _rgb(check_vector(self.attenuation, "attenuation", 3), "attenuation")
+        if not np.any(coefficients):
+            raise ValueError("attenuation must not be all zero; got (0, 0, 0)")
+        set_(self, "attenuation", coefficients)
+
+
+@dataclass(frozen=True, eq=False)
+class Material:
+    """How a surface reflects light: the Phong coefficients and emission.
+
+    Each coefficient is a scalar or an RGB triple in [0, 1], stored as a
+    read-only float64 array of shape (3,). Materials compare by identity.
+
+    Parameters
+    ----------
+    ka, kd, ks : float or array_like, shape (3,), optional
+        Ambient, diffuse and specular coefficients.
+    shininess : float, optional
+        The specular exponent, at least 0.
+    ke : float or array_like, shape (3,), optional
+        Emissive coefficient.
+
+    Raises
+    ------
+    ValueError
+        If a value has the wrong shape or is out of range.
+
+    Examples
+    --------
+    >>> Material(kd=[0.8, 0.1, 0.1]).kd
+    array([0.8, 0.1, 0.1])
+    >>> Material().shininess
+    32.0
+    """
+
+    ka: Any = 0.2
+    kd: Any = 0.7
+    ks: Any = 0.5
+    shininess: float = 32.0
+    ke: Any = 0.0
+
+    def __post_init__(self) -> None:
+        for name in ("ka", "kd", "ks", "ke"):
+            object.__setattr__(self, name, _rgb(getattr(self, name), name, 1.0))
+        object.__setattr__(self, "shininess", check_scalar(self.shininess, "shininess", low=0.0))
+
+
+def shade(
+    points: Any, normals: Any, eye: Any, lights: Light | Sequence[Light], material: Material
+) -> np.ndarray:
+    """Colour surface points by the Phong model, summed over several coloured lights.
+
+    For each point: ``ke`` plus, for every light, ``ia·ka`` and the attenuated
+    diffuse and specular terms of :func:`phong_intensity`, with ``l`` towards
+    the light's position, ``v`` towards the eye and the attenuation from the
+    point's distance to the light. The sum is clipped to [0, 1].
+
+    Parameters
+    ----------
+    points : array_like, shape (N, 3)
+        Surface points, world space.
+    normals : array_like, shape (N, 3)
+        Their normals (normalized inside; non-zero).
+    eye : array_like, shape (3,)
+        The viewer's position.
+    lights : Light or sequence of Light
+        The lights; an empty sequence leaves only the emission.
+    material : Material
+        The surface's material.
+
+    Returns
+    -------
+    numpy.ndarray, shape (N, 3)
+        RGB colours in [0, 1].
+
+    Raises
+    ------
+    ValueError
+        If a shape is wrong, a normal is zero, a point lies on the eye or on a
+        light, or ``lights`` / ``material`` are of the wrong kind.
+
+    Examples
+    --------
+    A white light straight above a red plastic point, seen from above:
+
+    >>> points, normals = [[0.0, 0.0, 0.0]], [[0.0, 0.0, 1.0]]
+    >>> light = Light([0.0, 0.0, 2.0], ambient=0.0)
+    >>> material = Material(ka=0.0, kd=[0.5, 0.0, 0.0], ks=0.25)
+    >>> shade(points, normals, [0.0, 0.0, 5.0], light, material)
+    array([[0.75, 0.25, 0.25]])
+    """
+    points = check_array(points, "points", ("N", 3))
+    normals = normalize(check_array(normals, "normals", (points.shape[0], 3)), "normals")
+    eye = check_vector(eye, "eye", 3)
+    if isinstance(lights, Light):
+        lights = [lights]
+    lights = list(lights)
+    for i, light in enumerate(lights):
+        if not isinstance(light, Light):
+            raise ValueError(f"lights must be Light objects; got {type(light).__name__} at {i}")
+    if not isinstance(material, Material):
+        raise ValueError(f"material must be a Material; got {type(material).__name__}")
+    check_nonzero(eye - points, "eye - points")
+    for light in lights:
+        to_light = light.position - points
+        if not np.all(_dot(to_light, to_light) > 0.0):
+            check_nonzero(to_light, "light.position - points")
+    out = np.empty(points.shape)
+    # Chunks small enough for the temporaries to stay in cache: each term is
+    # a cheap pass over the points, so memory traffic sets the time.
+    for start in range(0, points.shape[0], _CHUNK):
+        rows = slice(start, start + _CHUNK)
+        _shade_rows(points[rows], normals[rows], eye, lights, material, out[rows])
+    return out
+
+
+_CHUNK = 2**13
+
+
+def _shade_rows(
+    points: np.ndarray,
+    normals: np.ndarray,
+    eye: np.ndarray,
+    lights: list[Light],
+    material: Material,
+    out: np.ndarray,
+) -> None:
+    """:func:`shade` on checked rows (no point on the eye or a light), into ``out``."""
+    view = eye - points
+    view /= np.sqrt(_dot(view, view))[:, None]
+    out[:] = material.ke
+    for light in lights:
+        to_light = light.position - points
+        distance = np.sqrt(_dot(to_light, to_light))
+        to_light /= distance[:, None]
+        diffuse, specular = _lambert_and_specular(normals, to_light, view, material.shininess)
+        f_att = attenuation(distance, *light.attenuation)[:, None]
+        out += light.ambient * material.ka
+        out += f_att * (
+            light.diffuse * material.kd * diffuse[:, None]
+            + light.specular * material.ks * specular[:, None]
+        )
+    np.clip(out, 0.0, 1.0, out=out)
