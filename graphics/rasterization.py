@@ -1,0 +1,716 @@
+"""Rasterization: lines, circles, clipping, polygons and triangles as pixels.
+
+The lecture's order: the incremental (DDA) line, the midpoint line with the
+endpoint-order problem solved, the midpoint circle by eight-way symmetry,
+Liang–Barsky clipping and how to draw a clipped line without changing its
+slope, then polygons by scan line (edge table, active edges, odd parity) and
+triangles with their barycentric weights, which the z-buffer in
+:mod:`graphics.visibility` uses.
+
+Conventions: the centre of pixel ``(x, y)`` is the point ``(x, y)``; window
+origin top-left, y down; pixels come back as ``int64`` arrays of ``(x, y)``
+rows, masks as ``bool`` arrays indexed ``[y, x]``.
+
+Rules a learner should know
+---------------------------
+*Midpoint line tie rule.* Where the ideal line passes exactly through the
+midpoint between two candidate pixels, the pixel with the **smaller minor
+coordinate** is taken, whichever endpoint the walk starts from. That is the
+lecture's "change the choice used when d = 0", and it is why
+``line_midpoint(p, q)`` and ``line_midpoint(q, p)`` give the same pixels.
+
+*Polygon edge rule (top-left).* A pixel centre is inside when it lies in the
+half-open spans of the odd-parity rule: an edge covers the scan lines
+``ymin <= y < ymax`` and a span covers ``x_left <= x < x_right``. So a centre
+exactly on a left or top edge is in, one on a right or bottom edge is out, and
+two polygons (or triangles) sharing an edge never both cover a pixel and never
+leave a gap between them.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from graphics._checks import check_int, check_points, check_scalar, check_vector
+
+__all__ = [
+    "line_dda",
+    "line_midpoint",
+    "circle_midpoint",
+    "clip_line",
+    "line_midpoint_clipped",
+    "fill_polygon",
+    "fill_triangle",
+]
+
+
+# --------------------------------------------------------------------------
+# Lines
+# --------------------------------------------------------------------------
+
+
+def _endpoints(x0: object, y0: object, x1: object, y1: object) -> tuple[int, int, int, int]:
+    return check_int(x0, "x0"), check_int(y0, "y0"), check_int(x1, "x1"), check_int(y1, "y1")
+
+
+def line_dda(x0: int, y0: int, x1: int, y1: int) -> np.ndarray:
+    """Pixels of a line by the incremental (DDA) algorithm.
+
+    One pixel per unit step along the major axis (the one with the larger
+    extent); the minor coordinate is the ideal line's value there rounded
+    half up, ``floor(v + 0.5)``, as the lecture's ``int(y + 0.5)``. The
+    lecture adds the slope at every step; here ``v = v0 + m * i`` is computed
+    for all steps at once, which gives the same pixels without the
+    accumulated rounding error the lecture warns about.
+
+    Ties round up (to the larger minor coordinate) whichever endpoint comes
+    first, so swapping the endpoints gives the same pixels; the result
+    differs from :func:`line_midpoint` only at exact ties.
+
+    Parameters
+    ----------
+    x0, y0, x1, y1 : int
+        Integer endpoints.
+
+    Returns
+    -------
+    numpy.ndarray of int64, shape (K, 2)
+        ``(x, y)`` pixels in order from ``(x0, y0)`` to ``(x1, y1)``,
+        ``K = max(|x1 - x0|, |y1 - y0|) + 1``.
+
+    Raises
+    ------
+    ValueError
+        If an endpoint is not an integer.
+
+    Examples
+    --------
+    >>> line_dda(0, 0, 4, 2)
+    array([[0, 0],
+           [1, 1],
+           [2, 1],
+           [3, 2],
+           [4, 2]])
+    >>> line_dda(0, 0, 0, -2)
+    array([[ 0,  0],
+           [ 0, -1],
+           [ 0, -2]])
+    """
+    x0, y0, x1, y1 = _endpoints(x0, y0, x1, y1)
+    dx, dy = x1 - x0, y1 - y0
+    n = max(abs(dx), abs(dy))
+    out = np.empty((n + 1, 2), dtype=np.int64)
+    if n == 0:
+        out[0] = x0, y0
+        return out
+    i = np.arange(n + 1, dtype=np.int64)
+    # (d * i) / n is exact up to one rounding, which never crosses a half.
+    out[:, 0] = np.floor(x0 + (dx * i) / n + 0.5)
+    out[:, 1] = np.floor(y0 + (dy * i) / n + 0.5)
+    return out
+
+
+def _line_midpoint_loop(x0: int, y0: int, x1: int, y1: int) -> np.ndarray:
+    """The lecture's midpoint line, step by step, for every octant.
+
+    Kept readable (and used by the tests to prove :func:`line_midpoint`'s
+    closed form): walk along the major axis in the positive direction
+    (swapping the endpoints if needed and reversing the output after), in the
+    minor direction ``s = ±1``, with the lecture's integer decision variable.
+    """
+    x0, y0, x1, y1 = _endpoints(x0, y0, x1, y1)
+    x_major = abs(x1 - x0) >= abs(y1 - y0)
+    # (u, v) = (major, minor) coordinates.
+    u0, v0, u1, v1 = (x0, y0, x1, y1) if x_major else (y0, x0, y1, x1)
+    swapped = u1 < u0
+    if swapped:
+        u0, v0, u1, v1 = u1, v1, u0, v0
+    s = 1 if v1 >= v0 else -1
+    du, dv = u1 - u0, abs(v1 - v0)  # first octant: 0 <= dv <= du
+    d = 2 * dv - du
+    inc_e = 2 * dv
+    inc_ne = 2 * (dv - du)
+    u, w = 0, 0
+    pixels = [(u0, v0)]
+    while u < du:
+        # d == 0: the midpoint is on the line; step only if that makes the
+        # minor coordinate smaller (s < 0): the tie rule.
+        if d > 0 or (d == 0 and s < 0):
+            d += inc_ne
+            w += 1
+        else:
+            d += inc_e
+        u += 1
+        pixels.append((u0 + u, v0 + s * w))
+    out = np.array(pixels, dtype=np.int64)
+    if not x_major:
+        out = out[:, ::-1]
+    if swapped:
+        out = out[::-1]
+    return np.ascontiguousarray(out)
+
+
+def _midpoint_steps(x0: int, y0: int, x1: int, y1: int, lo: int, hi: int) -> np.ndarray:
+    """Pixels number ``lo .. hi`` (counted from the first endpoint) of the midpoint line.
+
+    The midpoint decisions pick, at each major coordinate, the integer nearest
+    the ideal minor value ``v0 + dv * i / n``, ties to the smaller:
+    ``ceil(v0 + (2 dv i - n) / (2 n)) = floor((2 dv i + 2 n v0 + n - 1) / (2 n))``.
+    The numerators form an arithmetic sequence, so one ``arange`` and one
+    integer division give them all (in int32 when they fit: it divides
+    several times faster, which matters for short lines).
+    """
+    dx, dy = x1 - x0, y1 - y0
+    if abs(dx) >= abs(dy):
+        major, minor, u0, v0, du, dv = 0, 1, x0, y0, dx, dy
+    else:
+        major, minor, u0, v0, du, dv = 1, 0, y0, x0, dy, dx
+    n = abs(du)
+    s = 1 if du >= 0 else -1
+    out = np.empty((hi - lo + 1, 2), dtype=np.int64)
+    out[:, major] = np.arange(u0 + s * lo, u0 + s * (hi + 1), s, dtype=np.int64)
+    if dv == 0:
+        out[:, minor] = v0
+        return out
+    c = 2 * n * v0 + n - 1
+    first, stop = c + 2 * dv * lo, c + 2 * dv * (hi + 1)
+    small = max(abs(first), abs(stop), 2 * n) < 2**31
+    numerators = np.arange(first, stop, 2 * dv, dtype=np.int32 if small else np.int64)
+    numerators //= 2 * n
+    out[:, minor] = numerators
+    return out
+
+
+def line_midpoint(x0: int, y0: int, x1: int, y1: int) -> np.ndarray:
+    """Pixels of a line by the midpoint algorithm, all octants.
+
+    The lecture's algorithm for the first octant (``dx = x1 - x0``,
+    ``dy = y1 - y0``, ``d = 2dy - dx``, ``incE = 2dy``, ``incNE = 2(dy - dx)``)
+    and the others by symmetry. The midpoint decisions always choose the
+    integer nearest the ideal line along the minor axis, ties to the smaller
+    minor coordinate, so this computes that rounding for every step at once
+    in integer arithmetic; the sequential loop is ``_line_midpoint_loop`` and
+    the tests check that both agree on every line in a 9×9 grid.
+
+    Parameters
+    ----------
+    x0, y0, x1, y1 : int
+        Integer endpoints.
+
+    Returns
+    -------
+    numpy.ndarray of int64, shape (K, 2)
+        ``(x, y)`` pixels in order from ``(x0, y0)``,
+        ``K = max(|x1 - x0|, |y1 - y0|) + 1``. Swapping the endpoints gives
+        the same pixels in reverse order.
+
+    Raises
+    ------
+    ValueError
+        If an endpoint is not an integer.
+
+    Examples
+    --------
+    The line from (0, 0) to (4, 2) passes exactly through the midpoints at
+    x = 1 and x = 3; the tie rule takes the lower y both times:
+
+    >>> line_midpoint(0, 0, 4, 2)
+    array([[0, 0],
+           [1, 0],
+           [2, 1],
+           [3, 1],
+           [4, 2]])
+    >>> line_midpoint(4, 2, 0, 0)[::-1]
+    array([[0, 0],
+           [1, 0],
+           [2, 1],
+           [3, 1],
+           [4, 2]])
+    """
+    # Plain ints skip the general check: it costs as much as a short line.
+    if not (type(x0) is int and type(y0) is int and type(x1) is int and type(y1) is int):
+        x0, y0, x1, y1 = _endpoints(x0, y0, x1, y1)
+    n = max(abs(x1 - x0), abs(y1 - y0))
+    if n == 0:
+        return np.array([[x0, y0]], dtype=np.int64)
+    return _midpoint_steps(x0, y0, x1, y1, 0, n)
+
+
+# --------------------------------------------------------------------------
+# Circles
+# --------------------------------------------------------------------------
+
+
+def circle_midpoint(cx: int, cy: int, r: int) -> np.ndarray:
+    """Pixels of a circle by the midpoint algorithm and eight-way symmetry.
+
+    The second octant (from the top, x = 0 .. y) is walked with the integer
+    decision variable ``d = 1 - r`` (the lecture's ``5/4 - r`` minus 1/4,
+    which never changes a decision because the true value is always an
+    integer plus 1/4); the other seven octants are its reflections
+    ``(±x, ±y), (±y, ±x)``. In each octant the chosen pixel is the integer
+    nearest the circle along the minor axis (there are never ties), so every
+    pixel is within half a pixel of the circle, radially too.
+
+    Parameters
+    ----------
+    cx, cy : int
+        Integer centre.
+    r : int
+        Integer radius, at least 0; ``r = 0`` gives the centre.
+
+    Returns
+    -------
+    numpy.ndarray of int64, shape (K, 2)
+        Unique ``(x, y)`` pixels in ring order (consecutive pixels, and the
+        last and the first, are 8-neighbours), starting at ``(cx, cy + r)``.
+
+    Raises
+    ------
+    ValueError
+        If an argument is not an integer or ``r`` is negative.
+
+    Examples
+    --------
+    >>> circle_midpoint(0, 0, 1)
+    array([[ 0,  1],
+           [ 1,  0],
+           [ 0, -1],
+           [-1,  0]])
+    >>> len(circle_midpoint(10, 10, 5))
+    28
+    """
+    cx, cy = check_int(cx, "cx"), check_int(cy, "cy")
+    r = check_int(r, "r", low=0)
+    if r == 0:
+        return np.array([[cx, cy]], dtype=np.int64)
+    # The decision variable depends on the previous step: a plain loop.
+    xs, ys = [], []
+    x, y, d = 0, r, 1 - r
+    while x <= y:
+        xs.append(x)
+        ys.append(y)
+        if d < 0:
+            d += 2 * x + 3
+        else:
+            d += 2 * (x - y) + 5
+            y -= 1
+        x += 1
+    x = np.array(xs, dtype=np.int64)
+    y = np.array(ys, dtype=np.int64)
+    # Eight octants in ring order; every other one is walked backwards.
+    octants = [
+        (x, y),
+        (y[::-1], x[::-1]),
+        (y, -x),
+        (x[::-1], -y[::-1]),
+        (-x, -y),
+        (-y[::-1], -x[::-1]),
+        (-y, x),
+        (-x[::-1], y[::-1]),
+    ]
+    ring = np.concatenate([np.stack(o, axis=1) for o in octants])
+    # Neighbouring octants share their end pixels (on the axes and diagonals).
+    keep = np.any(ring != np.roll(ring, -1, axis=0), axis=1)
+    ring = ring[keep]
+    ring[:, 0] += cx
+    ring[:, 1] += cy
+    return ring
+
+
+# --------------------------------------------------------------------------
+# Clipping
+# --------------------------------------------------------------------------
+
+
+def clip_line(
+    x0: float,
+    y0: float,
+    x1: float,
+    y1: float,
+    xmin: float,
+    ymin: float,
+    xmax: float,
+    ymax: float,
+) -> np.ndarray | None:
+    """Clip a segment to a rectangle by Liang–Barsky.
+
+    The segment is ``p(t) = p0 + t (p1 - p0)``, ``0 <= t <= 1``; each of the
+    four window sides bounds ``t`` from below (entering) or above (leaving),
+    and the segment is inside for the largest entering and smallest leaving
+    ``t``. The window is closed: a segment touching it keeps the touching
+    point.
+
+    Drawing a clipped line: do **not** round the clipped endpoints and draw a
+    new line between them; its slope differs from the original line's and so
+    may its pixels. Keep stepping the original line instead, as
+    :func:`line_midpoint_clipped` does.
+
+    Parameters
+    ----------
+    x0, y0, x1, y1 : float
+        The segment's endpoints.
+    xmin, ymin, xmax, ymax : float
+        The window, ``xmin <= xmax`` and ``ymin <= ymax``.
+
+    Returns
+    -------
+    numpy.ndarray of float64, shape (4,), or None
+        The clipped ``(x0, y0, x1, y1)``, in the original direction; ``None``
+        when the segment misses the window.
+
+    Raises
+    ------
+    ValueError
+        If a number is not finite or the window is empty.
+
+    Examples
+    --------
+    >>> clip_line(-5, 0, 5, 0, -1, -1, 1, 1)
+    array([-1.,  0.,  1.,  0.])
+    >>> clip_line(0, 2, 3, 2, -1, -1, 1, 1) is None
+    True
+
+    The naive way to draw a clipped line can change its pixels; stepping the
+    original line does not:
+
+    >>> clip_line(0, 0, 10, 3, 2, 0, 10, 10)
+    array([ 2. ,  0.6, 10. ,  3. ])
+    >>> line_midpoint(2, 1, 10, 3)[:4]
+    array([[2, 1],
+           [3, 1],
+           [4, 1],
+           [5, 2]])
+    >>> line_midpoint_clipped(0, 0, 10, 3, 2, 0, 10, 10)[:4]
+    array([[2, 1],
+           [3, 1],
+           [4, 1],
+           [5, 1]])
+    """
+    x0, y0 = check_scalar(x0, "x0"), check_scalar(y0, "y0")
+    x1, y1 = check_scalar(x1, "x1"), check_scalar(y1, "y1")
+    xmin, ymin = check_scalar(xmin, "xmin"), check_scalar(ymin, "ymin")
+    xmax = check_scalar(xmax, "xmax", low=xmin)
+    ymax = check_scalar(ymax, "ymax", low=ymin)
+    dx, dy = x1 - x0, y1 - y0
+    t_enter, t_leave = 0.0, 1.0
+    for p, q in ((-dx, x0 - xmin), (dx, xmax - x0), (-dy, y0 - ymin), (dy, ymax - y0)):
+        if p == 0:
+            if q < 0:  # parallel to this side and outside it
+                return None
+        elif p < 0:
+            t_enter = max(t_enter, q / p)
+        else:
+            t_leave = min(t_leave, q / p)
+    if t_enter > t_leave:
+        return None
+    return np.array([x0 + t_enter * dx, y0 + t_enter * dy, x0 + t_leave * dx, y0 + t_leave * dy])
+
+
+def line_midpoint_clipped(
+    x0: int, y0: int, x1: int, y1: int, xmin: float, ymin: float, xmax: float, ymax: float
+) -> np.ndarray:
+    """The pixels of ``line_midpoint(x0, y0, x1, y1)`` that lie in a window.
+
+    The lecture's "additional care": the clipped line keeps the original
+    line's slope and decisions. Liang–Barsky finds the steps of the original
+    line that can reach the window (clipping against the window widened by
+    half a pixel, since a pixel may be up to half a pixel off the ideal
+    line), only those steps are computed, and the pixels outside the window
+    are dropped. The result equals filtering the whole line's pixels.
+
+    Parameters
+    ----------
+    x0, y0, x1, y1 : int
+        Integer endpoints of the original, unclipped line.
+    xmin, ymin, xmax, ymax : float
+        The window; a pixel ``(x, y)`` is kept when
+        ``xmin <= x <= xmax`` and ``ymin <= y <= ymax``.
+
+    Returns
+    -------
+    numpy.ndarray of int64, shape (K, 2)
+        ``(x, y)`` pixels in order from ``(x0, y0)``; ``K`` may be 0.
+
+    Raises
+    ------
+    ValueError
+        If an endpoint is not an integer, a bound is not finite or the window
+        is empty.
+
+    Examples
+    --------
+    >>> line_midpoint_clipped(-10, 0, 10, 4, 0, 0, 3, 3)
+    array([[0, 2],
+           [1, 2],
+           [2, 2],
+           [3, 3]])
+    """
+    x0, y0, x1, y1 = _endpoints(x0, y0, x1, y1)
+    seg = clip_line(x0, y0, x1, y1, xmin - 0.5, ymin - 0.5, xmax + 0.5, ymax + 0.5)
+    if seg is None:
+        return np.empty((0, 2), dtype=np.int64)
+    dx, dy = x1 - x0, y1 - y0
+    n = max(abs(dx), abs(dy))
+    if n == 0:
+        pixels = np.array([[x0, y0]], dtype=np.int64)
+    else:
+        # Step numbers of the clipped ends, widened by one against rounding.
+        major, start = (0, x0) if abs(dx) >= abs(dy) else (1, y0)
+        steps = sorted(abs(seg[major + k] - start) for k in (0, 2))
+        lo = max(0, math.floor(steps[0]) - 1)
+        hi = min(n, math.ceil(steps[1]) + 1)
+        pixels = _midpoint_steps(x0, y0, x1, y1, lo, hi)
+    x, y = pixels[:, 0], pixels[:, 1]
+    inside = (x >= xmin) & (x <= xmax) & (y >= ymin) & (y <= ymax)
+    return pixels[inside]
+
+
+# --------------------------------------------------------------------------
+# Polygons by scan line
+# --------------------------------------------------------------------------
+
+
+def _edge_table(vertices: np.ndarray) -> tuple[np.ndarray, ...]:
+    """The polygon's non-horizontal edges, each stored from its lower-y end.
+
+    Returns ``(y_low, x_low, y_high, dx_dy)``. Storing every edge from the
+    same end makes two polygons that share an edge compute bit-identical
+    crossings, which is what keeps shared edges gap- and overlap-free.
+    Horizontal edges never cross a scan line under the half-open rule, so
+    they are dropped (the lecture's first "problem").
+    """
+    a = vertices
+    b = np.roll(vertices, -1, axis=0)
+    low = np.where((a[:, 1] <= b[:, 1])[:, None], a, b)
+    high = np.where((a[:, 1] <= b[:, 1])[:, None], b, a)
+    keep = low[:, 1] != high[:, 1]
+    low, high = low[keep], high[keep]
+    dx_dy = (high[:, 0] - low[:, 0]) / (high[:, 1] - low[:, 1])
+    return low[:, 1], low[:, 0], high[:, 1], dx_dy
+
+
+def _crossing_x(
+    y_low: np.ndarray, x_low: np.ndarray, dx_dy: np.ndarray, y: np.ndarray
+) -> np.ndarray:
+    """Where edges cross scan line ``y``; the one formula every caller shares."""
+    return x_low + (y - y_low) * dx_dy
+
+
+def _spans(vertices: np.ndarray, width: int, height: int) -> tuple[np.ndarray, ...]:
+    """Half-open pixel spans ``(y, x_start, x_end)`` of a polygon, clipped to the image.
+
+    The edge table and the active edges, vectorized: each edge is expanded
+    into the integer scan lines it covers, ``ceil(y_low) <= y < ceil(y_high)``
+    (that is ``y_low <= y < y_high``), so the active edges of every scan line
+    and their crossings come out of one array computation instead of a loop
+    that inserts and removes edges (``_fill_polygon_loop`` is that loop).
+    Sorting the crossings by ``(y, x)`` and pairing them (odd parity) gives
+    the spans ``x_left <= x < x_right``, i.e. pixels
+    ``ceil(x_left) .. ceil(x_right) - 1``.
+    """
+    y_low, x_low, y_high, dx_dy = _edge_table(vertices)
+    first = np.clip(np.ceil(y_low), 0, height).astype(np.int64)
+    stop = np.clip(np.ceil(y_high), 0, height).astype(np.int64)
+    counts = stop - first
+    total = int(counts.sum())
+    edge = np.repeat(np.arange(len(counts)), counts)
+    offsets = np.cumsum(counts) - counts
+    y = first[edge] + (np.arange(total) - offsets[edge])
+    x = _crossing_x(y_low[edge], x_low[edge], dx_dy[edge], y)
+    order = np.lexsort((x, y))
+    y, x = y[order], x[order]
+    # A closed polygon crosses each scan line an even number of times under
+    # the half-open rule, so the sorted crossings pair up globally.
+    span_y = y[0::2]
+    start = np.clip(np.ceil(x[0::2]), 0, width).astype(np.int64)
+    end = np.clip(np.ceil(x[1::2]), 0, width).astype(np.int64)
+    keep = start < end
+    return span_y[keep], start[keep], end[keep]
+
+
+def _check_size(width: object, height: object) -> tuple[int, int]:
+    return check_int(width, "width", low=1), check_int(height, "height", low=1)
+
+
+def fill_polygon(vertices: np.ndarray, width: int, height: int) -> np.ndarray:
+    """Fill a polygon by scan line: edge table, active edges, odd parity.
+
+    Any simple or self-intersecting, convex or concave polygon, vertices in
+    either order; the odd-parity (even-odd) rule decides the inside. The
+    lecture's problems and how they are handled:
+
+    * horizontal edges are dropped: they cross no scan line;
+    * a vertex shared by two edges is counted once (or twice at a local
+      extremum, which keeps the parity right) because each edge covers the
+      scan lines ``ymin <= y < ymax``;
+    * a pixel centre exactly on an edge is in on a left or top edge, out on
+      a right or bottom edge (spans are ``x_left <= x < x_right``);
+    * slivers (parts thinner than a pixel) get only the pixel centres they
+      contain, possibly none: the fill never paints outside the polygon;
+    * intersections are computed from each edge's lower endpoint for all
+      active edges at once, instead of the edge-coherent ``x += 1/m`` per
+      scan line, so no error accumulates and shared edges agree exactly.
+
+    Parameters
+    ----------
+    vertices : array_like, shape (N, 2)
+        ``(x, y)`` vertices in window coordinates, ``N >= 3``; the last one
+        connects back to the first.
+    width, height : int
+        Image size; the polygon is clipped to it.
+
+    Returns
+    -------
+    numpy.ndarray of bool, shape (height, width)
+        True at the pixels whose centre is inside.
+
+    Raises
+    ------
+    ValueError
+        If ``vertices`` has the wrong shape, fewer than 3 rows or non-finite
+        values, or the size is not a positive integer.
+
+    Examples
+    --------
+    A square with corners on pixel centres keeps its top and left edges:
+
+    >>> fill_polygon([[1, 1], [4, 1], [4, 3], [1, 3]], 6, 5).astype(int)
+    array([[0, 0, 0, 0, 0, 0],
+           [0, 1, 1, 1, 0, 0],
+           [0, 1, 1, 1, 0, 0],
+           [0, 0, 0, 0, 0, 0],
+           [0, 0, 0, 0, 0, 0]])
+    """
+    vertices = _check_polygon(vertices)
+    width, height = _check_size(width, height)
+    y, start, end = _spans(vertices, width, height)
+    # Mark each span's start with +1 and its end with -1; a running sum along
+    # each row is then 1 inside the spans (spans never overlap).
+    marks = np.zeros((height, width + 1), dtype=np.int32)
+    np.add.at(marks, (y, start), 1)
+    np.add.at(marks, (y, end), -1)
+    return np.cumsum(marks[:, :width], axis=1, dtype=np.int32) > 0
+
+
+def _check_polygon(vertices: object) -> np.ndarray:
+    vertices = check_points(vertices, "vertices", 2)
+    if len(vertices) < 3:
+        raise ValueError(f"vertices must have at least 3 rows; got {len(vertices)}")
+    return vertices
+
+
+def _fill_polygon_loop(vertices: np.ndarray, width: int, height: int) -> np.ndarray:
+    """:func:`fill_polygon` written as the lecture's loop over scan lines.
+
+    An edge table with one bucket per scan line (edges by their lowest scan
+    line, in increasing x of the lower endpoint) and an active-edge table
+    that gains a bucket and loses the finished edges at each scan line; the
+    crossings of all active edges are computed at once and filled by parity.
+    The tests check it gives exactly :func:`fill_polygon`'s mask.
+    """
+    vertices = _check_polygon(vertices)
+    width, height = _check_size(width, height)
+    y_low, x_low, y_high, dx_dy = _edge_table(vertices)
+    first = np.ceil(y_low).astype(np.int64)
+    stop = np.ceil(y_high).astype(np.int64)
+    buckets: dict[int, list[int]] = {}
+    for e in np.lexsort((x_low, first)):
+        buckets.setdefault(int(max(first[e], 0)), []).append(int(e))
+    mask = np.zeros((height, width), dtype=bool)
+    active: list[int] = []
+    for y in range(height):
+        active = [e for e in active if stop[e] > y] + [e for e in buckets.get(y, []) if stop[e] > y]
+        if not active:
+            continue
+        idx = np.array(active)
+        x = np.sort(_crossing_x(y_low[idx], x_low[idx], dx_dy[idx], np.float64(y)))
+        for left, right in zip(x[0::2], x[1::2], strict=True):
+            start = int(np.clip(np.ceil(left), 0, width))
+            end = int(np.clip(np.ceil(right), 0, width))
+            mask[y, start:end] = True
+    return mask
+
+
+# --------------------------------------------------------------------------
+# Triangles
+# --------------------------------------------------------------------------
+
+
+def _barycentric_weights(
+    a: np.ndarray, b: np.ndarray, c: np.ndarray, x: np.ndarray, y: np.ndarray
+) -> np.ndarray:
+    """Barycentric weights ``(K, 3)`` of the points ``(x, y)`` by signed sub-areas."""
+    area = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
+    wa = ((b[0] - x) * (c[1] - y) - (b[1] - y) * (c[0] - x)) / area
+    wb = ((c[0] - x) * (a[1] - y) - (c[1] - y) * (a[0] - x)) / area
+    wc = ((a[0] - x) * (b[1] - y) - (a[1] - y) * (b[0] - x)) / area
+    # Adding 0.0 turns the -0.0 of a centre on an edge into 0.0.
+    return np.stack([wa, wb, wc], axis=1) + 0.0
+
+
+def _expand_spans(y: np.ndarray, start: np.ndarray, end: np.ndarray) -> np.ndarray:
+    """All pixels ``(x, y)`` of half-open spans, row by row."""
+    counts = end - start
+    row = np.repeat(np.arange(len(counts)), counts)
+    offsets = np.cumsum(counts) - counts
+    pixels = np.empty((int(counts.sum()), 2), dtype=np.int64)
+    pixels[:, 0] = start[row] + (np.arange(len(row)) - offsets[row])
+    pixels[:, 1] = y[row]
+    return pixels
+
+
+def fill_triangle(
+    a: np.ndarray, b: np.ndarray, c: np.ndarray, width: int, height: int
+) -> tuple[np.ndarray, np.ndarray]:
+    """Pixels covered by a triangle and their barycentric weights.
+
+    The same spans and edge rule as :func:`fill_polygon` (top-left: centres
+    on a left or top edge are in, on a right or bottom edge out), so
+    triangles sharing an edge cover every pixel along it exactly once.
+
+    Parameters
+    ----------
+    a, b, c : array_like, shape (2,)
+        The vertices ``(x, y)`` in window coordinates, in either order.
+    width, height : int
+        Image size; the triangle is clipped to it.
+
+    Returns
+    -------
+    pixels : numpy.ndarray of int64, shape (K, 2)
+        ``(x, y)`` pixels, row by row (y, then x, increasing).
+    weights : numpy.ndarray of float64, shape (K, 3)
+        Barycentric weights of each pixel centre for ``(a, b, c)``, each in
+        [0, 1] up to rounding, summing to 1.
+
+    Raises
+    ------
+    ValueError
+        If a vertex is not a finite (2,) vector, the size is not a positive
+        integer, or the triangle has zero area.
+
+    Examples
+    --------
+    >>> pixels, weights = fill_triangle([0, 0], [4, 0], [0, 4], 5, 5)
+    >>> pixels[:5]
+    array([[0, 0],
+           [1, 0],
+           [2, 0],
+           [3, 0],
+           [0, 1]])
+    >>> weights[1]
+    array([0.75, 0.25, 0.  ])
+    """
+    a, b, c = check_vector(a, "a", 2), check_vector(b, "b", 2), check_vector(c, "c", 2)
+    width, height = _check_size(width, height)
+    area = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
+    if area == 0:
+        raise ValueError(
+            f"triangle must have non-zero area; got a={a.tolist()}, b={b.tolist()}, c={c.tolist()}"
+        )
+    pixels = _expand_spans(*_spans(np.stack([a, b, c]), width, height))
+    weights = _barycentric_weights(a, b, c, pixels[:, 0].astype(np.float64), pixels[:, 1])
+    return pixels, weights

@@ -1,0 +1,131 @@
+"""Pin every convention of docs/conventions.md: one test per rule."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from graphics import camera, color, rasterization, transforms, visibility
+
+
+def test_matrices_act_on_column_vectors():
+    np.testing.assert_allclose(transforms.rotation_2d(np.pi / 2) @ [1.0, 0.0], [0.0, 1.0], atol=1e-12)
+
+
+def test_compose_applies_the_last_matrix_first():
+    move = transforms.translation_2d(1.0, 0.0)
+    turn = transforms.rotation_about_2d(np.pi / 2, (0.0, 0.0))
+    # Turn (1, 0) to (0, 1) first, then move it right: (1, 1).
+    got = transforms.apply(transforms.compose(move, turn), np.array([[1.0, 0.0]]))
+    np.testing.assert_allclose(got, [[1.0, 1.0]], atol=1e-12)
+
+
+def test_rows_are_points():
+    points = np.array([[1.0, 0.0], [0.0, 2.0]])
+    got = transforms.apply(transforms.rotation_2d(np.pi / 2), points)
+    np.testing.assert_allclose(got, [[0.0, 1.0], [-2.0, 0.0]], atol=1e-12)
+
+
+def test_homogeneous_points_get_w_one():
+    np.testing.assert_array_equal(transforms.to_homogeneous([[2.0, 3.0]]), [[2.0, 3.0, 1.0]])
+
+
+def test_angles_are_radians():
+    # A degree-based implementation would rotate by only 0.5 degrees here.
+    np.testing.assert_allclose(transforms.rotation_2d(np.pi)[0, 0], -1.0, atol=1e-12)
+
+
+@pytest.mark.parametrize(
+    ("rotation", "source", "target"),
+    [
+        ("rotation_z", [1, 0, 0], [0, 1, 0]),
+        ("rotation_x", [0, 1, 0], [0, 0, 1]),
+        ("rotation_y", [0, 0, 1], [1, 0, 0]),
+    ],
+)
+def test_world_is_right_handed(rotation, source, target):
+    matrix = getattr(transforms, rotation)(np.pi / 2)
+    np.testing.assert_allclose(matrix @ [*source, 1.0], [*target, 1.0], atol=1e-12)
+
+
+def test_camera_looks_down_negative_z():
+    view = camera.look_at((0.0, 0.0, 5.0), (0.0, 0.0, 0.0), (0.0, 1.0, 0.0))
+    np.testing.assert_allclose(view @ [0.0, 0.0, 0.0, 1.0], [0.0, 0.0, -5.0, 1.0], atol=1e-12)
+
+
+def test_near_plane_maps_to_ndc_minus_one_and_far_to_plus_one():
+    projection = camera.perspective(np.radians(60.0), 1.5, 1.0, 10.0)
+    near = transforms.apply(projection, np.array([[0.0, 0.0, -1.0]]))
+    far = transforms.apply(projection, np.array([[0.0, 0.0, -10.0]]))
+    np.testing.assert_allclose(near[0, 2], -1.0, atol=1e-12)
+    np.testing.assert_allclose(far[0, 2], 1.0, atol=1e-12)
+
+
+def test_window_origin_is_top_left_with_y_down():
+    np.testing.assert_allclose(camera.pixel_to_ndc(0, 0, 1000, 1000), (-1.0, 1.0))
+    np.testing.assert_allclose(camera.pixel_to_ndc(500, 250, 1000, 1000), (0.0, 0.5))
+
+
+def test_pixel_centre_is_the_integer_point():
+    pixels = rasterization.line_midpoint(0, 0, 3, 0)
+    np.testing.assert_array_equal(pixels, [[0, 0], [1, 0], [2, 0], [3, 0]])
+
+
+def test_images_are_indexed_y_then_x():
+    # A wide, short rectangle: 6 pixels wide, 2 high.
+    mask = rasterization.fill_polygon(np.array([[0.5, 0.5], [6.5, 0.5], [6.5, 2.5], [0.5, 2.5]]), 8, 4)
+    assert mask.shape == (4, 8)
+    assert mask.dtype == np.bool_
+    assert mask.sum() == 12
+    assert mask[1:3, 1:7].all()
+
+
+def test_smaller_depth_is_nearer():
+    # Two triangles covering the same pixels; the one with depth 0.2 must win.
+    shape = np.array([[1.0, 1.0], [9.0, 1.0], [1.0, 9.0]])
+    near = np.column_stack([shape, np.full(3, 0.2)])
+    far = np.column_stack([shape, np.full(3, 0.8)])
+    colors = np.array([[1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])
+    for order in ([0, 1], [1, 0]):
+        triangles = np.stack([near, far])[order]
+        image, depth = visibility.zbuffer(triangles, colors[order], 12, 12)
+        np.testing.assert_allclose(image[3, 3], [1.0, 0.0, 0.0])
+        np.testing.assert_allclose(depth[3, 3], 0.2)
+        assert np.isinf(depth[11, 11])
+
+
+@pytest.mark.parametrize(
+    ("rgb", "hsv"),
+    [
+        ((1.0, 0.0, 0.0), (0.0, 1.0, 1.0)),
+        ((0.0, 1.0, 0.0), (120.0, 1.0, 1.0)),
+        ((0.0, 0.0, 1.0), (240.0, 1.0, 1.0)),
+        ((0.5, 0.5, 0.5), (0.0, 0.0, 0.5)),
+    ],
+)
+def test_hsv_has_hue_in_degrees(rgb, hsv):
+    np.testing.assert_allclose(color.rgb_to_hsv(np.array(rgb)), hsv, atol=1e-12)
+
+
+def test_hsv_value_is_max_not_hsl_lightness():
+    np.testing.assert_allclose(color.rgb_to_hsv(np.array([1.0, 0.0, 0.0]))[2], 1.0)
+
+
+@pytest.mark.parametrize(
+    ("call", "dtype"),
+    [
+        (lambda: transforms.rotation_2d(0.3), np.float64),
+        (lambda: transforms.to_homogeneous([[1, 2]]), np.float64),
+        (lambda: rasterization.line_dda(0, 0, 5, 2), np.int64),
+        (lambda: rasterization.fill_polygon([[0, 0], [4, 0], [0, 4]], 5, 5), np.bool_),
+    ],
+)
+def test_everything_returned_is_an_ndarray_of_the_stated_dtype(call, dtype):
+    result = call()
+    assert type(result) is np.ndarray
+    assert result.dtype == dtype
+
+
+def test_bad_input_names_the_argument():
+    with pytest.raises(ValueError, match=r"eye must have shape \(3,\); got \(2,\)"):
+        camera.look_at((0.0, 0.0), (0.0, 0.0, 0.0), (0.0, 1.0, 0.0))
