@@ -66,16 +66,20 @@ class Table:
         repeat: int = 5,
     ) -> Row:
         """Time ``ours`` and ``theirs`` one after the other in this run and add a row."""
-        row = Row(case, median_time(ours, repeat=repeat), anchor, median_time(theirs, repeat=repeat),
-                  goal, note)
+        row = Row(
+            case,
+            median_time(ours, repeat=repeat),
+            anchor,
+            median_time(theirs, repeat=repeat),
+            goal,
+            note,
+        )
         self.rows.append(row)
         print(self.format_row(row), flush=True)
         return row
 
     def header(self) -> str:
-        return (
-            f"{'case':<48} {'ours':>10} {'anchor':<26} {'theirs':>10} {'ratio':>8}  goal / note"
-        )
+        return f"{'case':<48} {'ours':>10} {'anchor':<26} {'theirs':>10} {'ratio':>8}  goal / note"
 
     @staticmethod
     def format_row(row: Row) -> str:

@@ -256,9 +256,8 @@ def check_range(arr: np.ndarray, name: str, low: float, high: float) -> np.ndarr
     if np.any(bad):
         index = np.argwhere(bad)[0]
         where = int(index[0]) if len(index) == 1 else tuple(int(i) for i in index)
-        raise ValueError(
-            f"{name} must lie in [{_num(low)}, {_num(high)}]; got {arr[tuple(index)]} at index {where}"
-        )
+        interval = f"[{_num(low)}, {_num(high)}]"
+        raise ValueError(f"{name} must lie in {interval}; got {arr[tuple(index)]} at index {where}")
     return arr
 
 
@@ -296,4 +295,38 @@ def normalize(v: np.ndarray, name: str) -> np.ndarray:
 def _num(x: float) -> str:
     if np.isinf(x):
         return "inf" if x > 0 else "-inf"
+    if float(x).is_integer():
+        return str(int(x))
     return f"{x:g}"
+
+
+def check_faces(faces: Any, count: int, what: str = "vertices") -> np.ndarray:
+    """Check triangles of whole-number indices into ``count`` items; return them as int64.
+
+    Examples
+    --------
+    >>> check_faces([[0, 1, 2]], 3)
+    array([[0, 1, 2]])
+    >>> check_faces([[0, 1, 3]], 3)
+    Traceback (most recent call last):
+        ...
+    ValueError: faces must index vertices in [0, 2]; got [0, 1, 3] in face 0
+    >>> check_faces([[0, 1.5, 2]], 3)
+    Traceback (most recent call last):
+        ...
+    ValueError: faces must hold integer vertex indices; got 1.5 in face 0
+    """
+    f = check_array(faces, "faces", ("F", 3))
+    if not np.array_equal(f, np.round(f)):
+        bad = np.argwhere(f != np.round(f))[0]
+        raise ValueError(
+            f"faces must hold integer vertex indices; got {f[tuple(bad)]} in face {int(bad[0])}"
+        )
+    f = f.astype(np.int64)
+    out_of_range = (f < 0) | (f >= count)
+    if np.any(out_of_range):
+        face = int(np.argwhere(out_of_range)[0][0])
+        raise ValueError(
+            f"faces must index {what} in [0, {count - 1}]; got {f[face].tolist()} in face {face}"
+        )
+    return f

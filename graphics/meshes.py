@@ -34,7 +34,7 @@ from typing import Any
 
 import numpy as np
 
-from graphics._checks import check_array, check_int, check_scalar
+from graphics._checks import check_array, check_faces, check_int, check_scalar
 
 
 def cube() -> tuple[np.ndarray, np.ndarray]:
@@ -356,7 +356,7 @@ def seamless_uv(uv: Any, faces: Any) -> np.ndarray:
             [0.1 , 0.6 ]]])
     """
     coords = check_array(uv, "uv", ("V", 2))
-    f = _check_faces(faces, len(coords), "uv")
+    f = check_faces(faces, len(coords), "uv")
     corners = coords[f].copy()  # (F, 3, 2)
     u, v = corners[..., 0], corners[..., 1]
     pole = (v == 0.0) | (v == 1.0)
@@ -367,21 +367,6 @@ def seamless_uv(uv: Any, faces: Any) -> np.ndarray:
     count = np.maximum((~pole).sum(axis=1, keepdims=True), 1)
     u[:] = np.where(pole, others.sum(axis=1, keepdims=True) / count, u)
     return corners
-
-
-def _check_faces(faces: Any, count: int, what: str = "vertices") -> np.ndarray:
-    """Check triangles of integer indices into ``count`` items (used by graphics.render too)."""
-    f = check_array(faces, "faces", ("F", 3))
-    if not np.array_equal(f, np.round(f)):
-        raise ValueError(f"faces must hold integer vertex indices; got {f[f != np.round(f)][0]}")
-    f = f.astype(np.int64)
-    bad = (f < 0) | (f >= count)
-    if np.any(bad):
-        face = int(np.argwhere(bad)[0][0])
-        raise ValueError(
-            f"faces must index {what} in [0, {count - 1}]; got {f[face].tolist()} in face {face}"
-        )
-    return f
 
 
 def load_obj(path: str | os.PathLike[str]) -> tuple[np.ndarray, np.ndarray]:

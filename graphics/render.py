@@ -59,6 +59,7 @@ import numpy as np
 from graphics._checks import (
     check_array,
     check_choice,
+    check_faces,
     check_int,
     check_matrix,
     check_points,
@@ -67,7 +68,6 @@ from graphics._checks import (
 )
 from graphics.camera import ndc_to_pixel
 from graphics.illumination import Light, Material, shade
-from graphics.meshes import _check_faces
 from graphics.shading import face_normals, interpolate, vertex_normals
 from graphics.textures import sample_bilinear
 
@@ -180,7 +180,7 @@ def clip_near(clip: Any, faces: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray
            [1, 2]]), array([0.33333333, 0.33333333]))
     """
     c = check_points(clip, "clip", 4)
-    f = _check_faces(faces, len(c))
+    f = check_faces(faces, len(c))
     return _clip_near(c, f)
 
 
@@ -613,7 +613,7 @@ def face_buffer(
            [-1, -1, -1, -1]])
     """
     v = check_points(vertices, "vertices", 3)
-    f = _check_faces(faces, len(v))
+    f = check_faces(faces, len(v))
     model, view, projection = _check_transform(model, view, projection)
     w = check_int(width, "width", low=1)
     h = check_int(height, "height", low=1)
@@ -739,7 +739,7 @@ def render(
            [0. , 0. , 0. , 0. ]])
     """
     v = check_points(vertices, "vertices", 3)
-    f = _check_faces(faces, len(v))
+    f = check_faces(faces, len(v))
     model, view, projection = _check_transform(model, view, projection)
     w = check_int(width, "width", low=1)
     h = check_int(height, "height", low=1)

@@ -26,7 +26,7 @@ from typing import Any
 
 import numpy as np
 
-from graphics._checks import check_array, check_choice, check_points, check_vector
+from graphics._checks import check_array, check_choice, check_faces, check_points, check_vector
 
 WEIGHTINGS = ("uniform", "area", "inverse_area", "angle", "plane_fit")
 
@@ -34,19 +34,7 @@ WEIGHTINGS = ("uniform", "area", "inverse_area", "angle", "plane_fit")
 def _check_mesh(vertices: Any, faces: Any) -> tuple[np.ndarray, np.ndarray]:
     """Check a triangle mesh: float vertices (V, 3) and in-range integer faces (F, 3)."""
     v = check_points(vertices, "vertices", 3)
-    f = check_array(faces, "faces", ("F", 3))
-    if not np.array_equal(f, np.round(f)):
-        bad = np.argwhere(f != np.round(f))[0]
-        raise ValueError(
-            f"faces must hold integer vertex indices; got {f[tuple(bad)]} in face {int(bad[0])}"
-        )
-    f = f.astype(np.int64)
-    out_of_range = (f < 0) | (f >= len(v))
-    if np.any(out_of_range):
-        face = int(np.argwhere(out_of_range)[0][0])
-        raise ValueError(
-            f"faces must index vertices in [0, {len(v) - 1}]; got {f[face].tolist()} in face {face}"
-        )
+    f = check_faces(faces, len(v))
     return v, f
 
 

@@ -9,7 +9,9 @@ from graphics import camera, color, rasterization, transforms, visibility
 
 
 def test_matrices_act_on_column_vectors():
-    np.testing.assert_allclose(transforms.rotation_2d(np.pi / 2) @ [1.0, 0.0], [0.0, 1.0], atol=1e-12)
+    np.testing.assert_allclose(
+        transforms.rotation_2d(np.pi / 2) @ [1.0, 0.0], [0.0, 1.0], atol=1e-12
+    )
 
 
 def test_compose_applies_the_last_matrix_first():
@@ -73,7 +75,9 @@ def test_pixel_centre_is_the_integer_point():
 
 def test_images_are_indexed_y_then_x():
     # A wide, short rectangle: 6 pixels wide, 2 high.
-    mask = rasterization.fill_polygon(np.array([[0.5, 0.5], [6.5, 0.5], [6.5, 2.5], [0.5, 2.5]]), 8, 4)
+    mask = rasterization.fill_polygon(
+        np.array([[0.5, 0.5], [6.5, 0.5], [6.5, 2.5], [0.5, 2.5]]), 8, 4
+    )
     assert mask.shape == (4, 8)
     assert mask.dtype == np.bool_
     assert mask.sum() == 12

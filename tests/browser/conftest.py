@@ -62,7 +62,9 @@ def lab_url(lab_root: Path, tmp_path_factory) -> Iterator[str]:
     port = _free_port()
     server = subprocess.Popen(
         [
-            sys.executable, "-m", "jupyterlab",
+            sys.executable,
+            "-m",
+            "jupyterlab",
             f"--ServerApp.root_dir={lab_root}",
             f"--ServerApp.port={port}",
             "--ServerApp.ip=127.0.0.1",

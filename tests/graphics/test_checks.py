@@ -76,7 +76,9 @@ def test_check_range_names_the_first_value_outside():
 
 
 def test_check_nonzero_names_the_row():
-    with pytest.raises(ValueError, match=r"normals must be non-zero vectors; got a zero one at index 1"):
+    with pytest.raises(
+        ValueError, match=r"normals must be non-zero vectors; got a zero one at index 1"
+    ):
         _checks.check_nonzero(np.array([[1.0, 0, 0], [0, 0, 0]]), "normals")
 
 

@@ -361,7 +361,7 @@ def test_unpack_rgba_inverts_pack_rgba():
 
 
 def test_unpack_rgba_rejects_negative_words():
-    with pytest.raises(ValueError, match=r"packed must lie in \[0, 4.29497e\+09\]; got -1"):
+    with pytest.raises(ValueError, match=r"packed must lie in \[0, 4294967295\]; got -1"):
         color.unpack_rgba([-1])
 
 
