@@ -59,6 +59,10 @@ def lab_url(lab_root: Path, tmp_path_factory) -> Iterator[str]:
     (settings / "notification.jupyterlab-settings").write_text(
         '{"fetchNews": "false", "checkForUpdates": false}'
     )
+    # Render every cell, not only those in view, so a test can find any cell's widgets.
+    notebook_settings = settings.parent / "notebook-extension"
+    notebook_settings.mkdir()
+    (notebook_settings / "tracker.jupyterlab-settings").write_text('{"windowingMode": "none"}')
     port = _free_port()
     server = subprocess.Popen(
         [

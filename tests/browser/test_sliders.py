@@ -1,7 +1,13 @@
-"""In a real JupyterLab in a real Chromium: the notebooks' sliders redraw their figures."""
+"""In a real JupyterLab in a real Chromium: what a learner sees when they run a notebook.
+
+The solution notebooks' sliders redraw their figures when moved; the learner
+notebooks, with every stub still unwritten, run to the end and say "not
+implemented yet" where a figure needs the learner's code.
+"""
 
 from __future__ import annotations
 
+import re
 import shutil
 from pathlib import Path
 
@@ -9,22 +15,33 @@ import pytest
 
 pytestmark = pytest.mark.slow
 
-NOTEBOOKS = Path(__file__).resolve().parents[2] / "notebooks"
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def open_and_run_all(page, url: str, notebook: str) -> None:
-    page.goto(f"{url}/lab/tree/{notebook}")
+    # A workspace of its own, reset, so no notebook of an earlier test is restored beside it.
+    workspace = re.sub(r"\W", "-", notebook)
+    page.goto(f"{url}/lab/workspaces/{workspace}/tree/{notebook}?reset")
     page.wait_for_selector(".jp-Notebook", timeout=60_000)
     page.wait_for_selector(".jp-Notebook-ExecutionIndicator[data-status='idle']", timeout=60_000)
     page.locator(".lm-MenuBar-itemLabel", has_text="Run").first.click()
     page.locator(".lm-Menu-itemLabel", has_text="Run All Cells").first.click()
-    page.wait_for_selector(".widget-slider", timeout=60_000)
-    page.wait_for_selector(".jp-Notebook-ExecutionIndicator[data-status='idle']", timeout=120_000)
+    # Run All queues every cell; the kernel is done when it stays idle for a while
+    # (it flickers to idle between cells).
+    page.wait_for_function(
+        "() => { const el = document.querySelector('.jp-Notebook-ExecutionIndicator');"
+        " const idle = el && el.dataset.status === 'idle';"
+        " window.__idleSince = idle ? (window.__idleSince || Date.now()) : 0;"
+        " return idle && Date.now() - window.__idleSince > 3000; }",
+        polling=250,
+        timeout=180_000,
+    )
 
 
-def figure_sources(page) -> list[str]:
+def error_outputs(page) -> list[str]:
     return page.eval_on_selector_all(
-        ".jp-OutputArea-output img", "images => images.map(image => image.src)"
+        ".jp-OutputArea-output[data-mime-type='application/vnd.jupyter.error']",
+        "nodes => nodes.map(node => node.textContent.slice(0, 300))",
     )
 
 
@@ -36,20 +53,44 @@ def page(browser):
     context.close()
 
 
-@pytest.mark.parametrize("notebook", ["01_transformations_2d.ipynb"])
-def test_moving_a_slider_redraws_its_figure(page, lab_url, lab_root, notebook):
-    shutil.copy(NOTEBOOKS / notebook, lab_root / notebook)
+@pytest.mark.parametrize(
+    ("notebook", "label"),
+    [
+        ("01_transformations_2d.ipynb", "θ (°)"),
+        ("03_camera_and_projection.ipynb", "fovy (°)"),
+        ("06_color.ipynb", "S"),
+        ("07_illumination.ipynb", "shininess f"),
+    ],
+)
+def test_moving_a_slider_redraws_its_figure(page, lab_url, lab_root, notebook, label):
+    shutil.copy(ROOT / "solutions" / notebook, lab_root / notebook)
     open_and_run_all(page, lab_url, notebook)
-    before = figure_sources(page)
-    assert before, "no figure was drawn under the sliders"
-    handle = page.locator(".widget-slider .noUi-handle").first
+    assert error_outputs(page) == []
+    labelled = page.locator(".widget-slider").filter(
+        has=page.locator(".widget-label", has_text=re.compile(f"^{re.escape(label)}$"))
+    )
+    cell = page.locator(".jp-Cell").filter(has=labelled.first).first
+    cell.scroll_into_view_if_needed()
+    images = cell.locator(".jp-OutputArea-output img")
+    images.first.wait_for(state="attached", timeout=30_000)
+    before = images.evaluate_all("nodes => nodes.map(node => node.src)")
+    handle = labelled.first.locator(".noUi-handle")
     handle.focus()
     for _ in range(3):
         handle.press("ArrowRight")
     page.wait_for_function(
-        "before => Array.from(document.querySelectorAll('.jp-OutputArea-output img'))"
-        ".some((image, i) => image.src !== before[i])",
-        arg=before,
+        "([cell, before]) => Array.from(cell.querySelectorAll('.jp-OutputArea-output img'))"
+        ".some((node, i) => node.src !== before[i])",
+        arg=[cell.element_handle(), before],
         timeout=30_000,
     )
-    assert figure_sources(page) != before
+
+
+def test_a_learner_notebook_runs_and_says_not_implemented_yet(page, lab_url, lab_root):
+    notebook = "01_transformations_2d.ipynb"
+    shutil.copy(ROOT / "notebooks" / notebook, lab_root / f"learner_{notebook}")
+    open_and_run_all(page, lab_url, f"learner_{notebook}")
+    assert error_outputs(page) == []
+    notes = page.locator(".jp-OutputArea-output", has_text="is not implemented yet")
+    notes.first.wait_for(timeout=30_000)
+    assert "rotation_2d is not implemented yet" in notes.first.text_content()
