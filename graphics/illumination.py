@@ -237,9 +237,13 @@ def attenuation(
     if c == lin == q == 0.0:
         raise ValueError("constant, linear and quadratic must not all be 0; got 0, 0, 0")
     d = check_range(check_array(distance, "distance"), "distance", 0.0, np.inf)
-    denominator = c + (lin + q * d) * d
+    return np.asarray(_attenuation(d, c, lin, q), dtype=np.float64)
+
+
+def _attenuation(d: np.ndarray, c: float, lin: float, q: float) -> np.ndarray:
+    """:func:`attenuation` of checked distances and coefficients."""
     # min(1, 1/x) is 1 wherever x <= 1, which also covers x = 0 without dividing.
-    return np.asarray(1.0 / np.maximum(denominator, 1.0), dtype=np.float64)
+    return 1.0 / np.maximum(c + (lin + q * d) * d, 1.0)
 
 
 def _frozen(x: np.ndarray) -> np.ndarray:
@@ -388,8 +392,20 @@ def shade(
     array([[0.75, 0.25, 0.25]])
     """
     points = check_array(points, "points", ("N", 3))
-    normals = normalize(check_array(normals, "normals", (points.shape[0], 3)), "normals")
+    normals = check_array(normals, "normals", (points.shape[0], 3))
+    # The work is done on component rows, shape (3, N): each of x, y and z is
+    # one contiguous array, which numpy runs through far faster than the
+    # stride-3 columns of an (N, 3) array.
+    unit = _unit(np.ascontiguousarray(normals.T), "normals")
     eye = check_vector(eye, "eye", 3)
+    lights = _check_lighting(lights, material)
+    return np.ascontiguousarray(
+        _shade(np.ascontiguousarray(points.T), unit, eye, lights, material).T
+    )
+
+
+def _check_lighting(lights: Light | Sequence[Light], material: Material) -> list[Light]:
+    """The ``lights`` and ``material`` arguments of :func:`shade`, checked; lights as a list."""
     if isinstance(lights, Light):
         lights = [lights]
     lights = list(lights)
@@ -398,44 +414,133 @@ def shade(
             raise ValueError(f"lights must be Light objects; got {type(light).__name__} at {i}")
     if not isinstance(material, Material):
         raise ValueError(f"material must be a Material; got {type(material).__name__}")
-    check_nonzero(eye - points, "eye - points")
-    for light in lights:
-        to_light = light.position - points
-        if not np.all(_dot(to_light, to_light) > 0.0):
-            check_nonzero(to_light, "light.position - points")
-    out = np.empty(points.shape)
-    # Chunks small enough for the temporaries to stay in cache: each term is
-    # a cheap pass over the points, so memory traffic sets the time.
-    for start in range(0, points.shape[0], _CHUNK):
-        rows = slice(start, start + _CHUNK)
-        _shade_rows(points[rows], normals[rows], eye, lights, material, out[rows])
-    return out
+    return lights
+
+
+# --- The shading kernel, on component rows -------------------------------------------
+#
+# Callers that have validated their arguments once (shade above, and
+# graphics.render for every pixel of an image) hand over points and unit
+# normals as component rows, shape (3, N). A zero vector is still caught: the
+# lengths are needed anyway, and only when one is zero are the checks of
+# graphics._checks run, to raise their message.
+
+_TINY = np.finfo(np.float64).tiny
+
+
+def _dot3(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Dot products of the columns of two (3, N) arrays.
+
+    Summed as ``(x + z) + y``: the order numpy's einsum takes over the last
+    axis of contiguous (N, 3) arrays, which the row-wise versions of this code
+    (and :func:`phong_intensity`) use, so that the results are bit for bit
+    theirs.
+    """
+    return a[0] * b[0] + a[2] * b[2] + a[1] * b[1]
+
+
+def _unit(v: np.ndarray, name: str) -> np.ndarray:
+    """The columns of ``v``, shape (3, N), scaled to unit length; a zero one raises.
+
+    The same values and message as :func:`graphics._checks.normalize` on
+    ``v.T``: its norm sums ``(x + y) + z``, as here.
+    """
+    length = np.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
+    if not np.all(length > _TINY):
+        normalize(v.T, name)  # raises, naming the first zero vector
+    return v / length
 
 
 _CHUNK = 2**13
 
 
-def _shade_rows(
+def _shade(
+    points: np.ndarray,
+    normals: np.ndarray,
+    eye: np.ndarray,
+    lights: list[Light],
+    material: Material,
+) -> np.ndarray:
+    """:func:`shade` on checked component rows: points and unit normals (3, N); RGB (3, N).
+
+    Raises the errors of :func:`shade` if a point lies on the eye or on a light.
+    """
+    out = np.empty(points.shape)
+    # Chunks small enough for the temporaries to stay in cache: each term is
+    # a cheap pass over the points, so memory traffic sets the time.
+    for start in range(0, points.shape[1], _CHUNK):
+        rows = slice(start, start + _CHUNK)
+        chunk = points[:, rows], normals[:, rows], eye, lights, material, out[:, rows]
+        if not _shade_chunk(*chunk):
+            # Raises shade()'s message, with the index among all the points;
+            # it finds the same zero lengths, so the line after is a safeguard.
+            _check_distances(points, eye, lights)
+            _shade_chunk(*chunk, checked=False)
+    return out
+
+
+def _check_distances(points: np.ndarray, eye: np.ndarray, lights: list[Light]) -> None:
+    """Raise if a point, (3, N), lies on the eye or on a light, in :func:`shade`'s order."""
+    check_nonzero((eye[:, None] - points).T, "eye - points")
+    for light in lights:
+        check_nonzero((light.position[:, None] - points).T, "light.position - points")
+
+
+def _shade_chunk(
     points: np.ndarray,
     normals: np.ndarray,
     eye: np.ndarray,
     lights: list[Light],
     material: Material,
     out: np.ndarray,
-) -> None:
-    """:func:`shade` on checked rows (no point on the eye or a light), into ``out``."""
-    view = eye - points
-    view /= np.sqrt(_dot(view, view))[:, None]
-    out[:] = material.ke
+    checked: bool = True,
+) -> bool:
+    """Light one chunk into ``out``; ``False`` (``out`` unfinished) if a distance is 0.
+
+    With ``checked=False`` zero distances are not looked for.
+    """
+    view = eye[:, None] - points
+    length = np.sqrt(_dot3(view, view))
+    if checked and not np.all(length > _TINY):
+        return False
+    view /= length
+    out[:] = material.ke[:, None]
     for light in lights:
-        to_light = light.position - points
-        distance = np.sqrt(_dot(to_light, to_light))
-        to_light /= distance[:, None]
-        diffuse, specular = _lambert_and_specular(normals, to_light, view, material.shininess)
-        f_att = attenuation(distance, *light.attenuation)[:, None]
-        out += light.ambient * material.ka
-        out += f_att * (
-            light.diffuse * material.kd * diffuse[:, None]
-            + light.specular * material.ks * specular[:, None]
-        )
+        to_light = light.position[:, None] - points
+        distance = np.sqrt(_dot3(to_light, to_light))
+        if checked and not np.all(distance > _TINY):
+            return False
+        to_light /= distance
+        ln = _dot3(to_light, normals)
+        # r = 2 (n·l) n - l, the reflection of l (see reflect).
+        r = (2.0 * ln) * normals
+        r -= to_light
+        vr = np.maximum(_dot3(view, r), 0.0)
+        lit = (light.diffuse * material.kd)[:, None] * np.maximum(ln, 0.0)
+        lit += (light.specular * material.ks)[:, None] * _highlight(ln, vr, material.shininess)
+        c, linear, quadratic = light.attenuation
+        if linear or quadratic:
+            lit *= _attenuation(distance, c, linear, quadratic)
+        elif c > 1.0:
+            # No distance terms: the factor min(1, 1/c) is the same for every
+            # point, and 1 (nothing to do) for c <= 1, as by default.
+            lit *= 1.0 / c
+        out += (light.ambient * material.ka)[:, None]
+        out += lit
     np.clip(out, 0.0, 1.0, out=out)
+    return True
+
+
+def _highlight(ln: np.ndarray, vr: np.ndarray, shininess: float) -> np.ndarray:
+    """``max(0, v·r)^f`` where ``l·n > 0``, else 0 (see :func:`_lambert_and_specular`).
+
+    The power is the costliest operation of the model, so it is taken only
+    where it can be non-zero: on the lit side, and where ``v·r > 0`` unless
+    ``f = 0`` (then ``0^0 = 1``).
+    """
+    specular = np.zeros(ln.shape)
+    where = ln > 0.0
+    if shininess > 0.0:
+        where &= vr > 0.0
+    specular[where] = vr[where] ** shininess
+    return specular

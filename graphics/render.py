@@ -67,8 +67,8 @@ from graphics._checks import (
     check_vector,
 )
 from graphics.camera import ndc_to_pixel
-from graphics.illumination import Light, Material, shade
-from graphics.shading import face_normals, interpolate, vertex_normals
+from graphics.illumination import Light, Material, _check_lighting, _dot3, _shade, _unit
+from graphics.shading import face_normals, vertex_normals
 from graphics.textures import sample_bilinear
 
 SHADINGS = ("flat", "gouraud", "phong")
@@ -76,8 +76,11 @@ SHADINGS = ("flat", "gouraud", "phong")
 # Square tiles of at most this many pixels a side: a big triangle is split into
 # tiles so that no batch of candidate pixels is larger than needed.
 _TILE = 32
-# The candidate-pixel batch size (pixels x triangles) that bounds memory.
-_BATCH = 1 << 20
+# The candidate-pixel batch size (pixels x triangles). Small, so that a
+# batch's arrays (64 KiB each) stay in cache and are recycled by the memory
+# allocator; big batches cost more in fresh pages from the system than they
+# save in numpy calls.
+_BATCH = 1 << 13
 # Bounding-box sides are rounded up to one of these, so that triangles of similar
 # size share one broadcast grid at a small waste.
 _SIDES = np.array([1, 2, 3, 4, 6, 8, 12, 16, 24, 32])
@@ -187,6 +190,9 @@ def clip_near(clip: Any, faces: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray
 def _clip_near(c: np.ndarray, f: np.ndarray) -> tuple[np.ndarray, ...]:
     n = len(c)
     distance = c[:, 2] + c[:, 3]  # signed: >= 0 on the visible side of z = -w
+    if np.all(distance >= 0):  # the usual case: nothing to cut
+        identity = np.repeat(np.arange(n, dtype=np.int64)[:, None], 2, axis=1)
+        return np.array(f, dtype=np.int64), np.arange(len(f), dtype=np.int64), identity, np.zeros(n)
     inside = distance[f] >= 0
     count = inside.sum(axis=1)
     whole = f[count == 3]
@@ -311,77 +317,91 @@ def rasterize(triangles: Any, width: int, height: int) -> tuple[np.ndarray, ...]
     tri = check_array(triangles, "triangles", ("T", 3, 2))
     w = check_int(width, "width", low=1)
     h = check_int(height, "height", low=1)
-    return _rasterize(tri, w, h)
+    pixel, which, bary = _rasterize(tri[..., 0].T.copy(), tri[..., 1].T.copy(), w, h)
+    py, px = np.divmod(pixel, w)
+    return np.stack([px, py], axis=1), which, np.ascontiguousarray(bary.T)
 
 
-def _rasterize(tri: np.ndarray, width: int, height: int) -> tuple[np.ndarray, ...]:
-    x, y = tri[..., 0], tri[..., 1]
-    # Twice the signed area; negative for triangles counter-clockwise on screen
-    # (the window's y axis points down).
-    area = (x[:, 1] - x[:, 0]) * (y[:, 2] - y[:, 0]) - (x[:, 2] - x[:, 0]) * (y[:, 1] - y[:, 0])
+# Inside the pipeline, per-triangle and per-fragment data are *component
+# rows*: x of shape (3, T) holds the x of corner 0 of every triangle in row 0,
+# and so on. Each row is one contiguous array, which numpy runs through far
+# faster than the stride-3 columns of a (T, 3) array. Results are the same,
+# bit for bit: every number is computed by the same operations in the same
+# order as before.
+
+
+def _twice_area(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """Twice the signed window-space area of triangles (3, T); negative if counter-clockwise.
+
+    (Counter-clockwise on screen, whose y axis points down.)
+    """
+    return (x[1] - x[0]) * (y[2] - y[0]) - (x[2] - x[0]) * (y[1] - y[0])
+
+
+def _rasterize(
+    x: np.ndarray, y: np.ndarray, width: int, height: int
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`rasterize` of corners given as component rows ``x``, ``y`` (3, T).
+
+    Returns the fragments' pixels as linear indices ``y * width + x``, their
+    triangles, and their barycentric weights as component rows (3, K).
+    """
+    area = _twice_area(x, y)
     # Draw clockwise ones as if their last two vertices were swapped, so that
     # one inside test fits all; the weights are swapped back at the end.
     swapped = area > 0
-    if swapped.any():
-        order = np.where(swapped[:, None], [0, 2, 1], [0, 1, 2])
-        tri = np.take_along_axis(tri, order[:, :, None], axis=1)
+    any_swapped = bool(swapped.any())
+    if any_swapped:
+        x = np.where(swapped, x[[0, 2, 1]], x)
+        y = np.where(swapped, y[[0, 2, 1]], y)
 
     x0 = np.maximum(np.ceil(_least(x)), 0)
     x1 = np.minimum(np.floor(_most(x)), width - 1)
     y0 = np.maximum(np.ceil(_least(y)), 0)
     y1 = np.minimum(np.floor(_most(y)), height - 1)
     live = np.flatnonzero((area != 0) & (x0 <= x1) & (y0 <= y1))
-    jobs = _tiles(live, x0[live], x1[live], y0[live], y1[live])
-    edges = _edges(tri)
-
-    out_pixels, out_tri, out_f = [], [], []
-    job_tri, jx0, jx1, jy0, jy1 = jobs
+    job_tri, jx0, jx1, jy0, jy1 = _tiles(live, x0[live], x1[live], y0[live], y1[live])
     if len(job_tri) == 0:
-        return np.zeros((0, 2), np.int64), np.zeros(0, np.int64), np.zeros((0, 3))
+        return np.zeros(0, np.int64), np.zeros(0, np.int64), np.zeros((3, 0))
+    edges = _edges(x, y)
+
     side_x = _SIDES[np.searchsorted(_SIDES, jx1 - jx0 + 1)]
     side_y = _SIDES[np.searchsorted(_SIDES, jy1 - jy0 + 1)]
     group = side_y * (_SIDES[-1] + 1) + side_x
     by_group = np.argsort(group, kind="stable")
+    # Jobs sorted by group once, so that each batch below is a slice, not a gather.
+    jobs = np.take(np.stack([job_tri, jx0, jx1, jy0, jy1]), by_group, axis=1)
+    side_x, side_y = side_x[by_group], side_y[by_group]
     starts = np.flatnonzero(np.r_[True, np.diff(group[by_group]) != 0])
+    found = []
     for start, stop in zip(starts, np.r_[starts[1:], len(by_group)], strict=True):
-        members = by_group[start:stop]
-        gw, gh = int(side_x[members[0]]), int(side_y[members[0]])
+        gw, gh = int(side_x[start]), int(side_y[start])
         step = max(1, _BATCH // (gw * gh))
-        for k in range(0, len(members), step):
-            chosen = members[k : k + step]
-            found = _cover(
-                edges, job_tri[chosen], jx0[chosen], jx1[chosen], jy0[chosen], jy1[chosen], gw, gh
-            )
-            out_pixels.append(found[0])
-            out_tri.append(found[1])
-            out_f.append(found[2])
-    pixels = np.concatenate(out_pixels)
-    which = np.concatenate(out_tri)
-    f = np.concatenate(out_f)
-    bary = f / _row_sum(f)[:, None]
-    if swapped.any():
+        for k in range(start, stop, step):
+            found.append(_cover(edges, *jobs[:, k : min(k + step, stop)], gw, gh, width))
+    pixel, which, f = (np.concatenate(part, axis=-1) for part in zip(*found, strict=True))
+    bary = f
+    bary /= f[0] + f[1] + f[2]
+    if any_swapped:
         flip = swapped[which]
-        bary[flip] = bary[flip][:, [0, 2, 1]]
-    return pixels, which, bary
+        bary[1], bary[2] = np.where(flip, bary[2], bary[1]), np.where(flip, bary[1], bary[2])
+    return pixel, which, bary
 
 
-# numpy reduces a short last axis slowly; three columns are quicker by hand.
 def _least(a: np.ndarray) -> np.ndarray:
-    return np.minimum(np.minimum(a[:, 0], a[:, 1]), a[:, 2])
+    return np.minimum(np.minimum(a[0], a[1]), a[2])
 
 
 def _most(a: np.ndarray) -> np.ndarray:
-    return np.maximum(np.maximum(a[:, 0], a[:, 1]), a[:, 2])
-
-
-def _row_sum(a: np.ndarray) -> np.ndarray:
-    return a[:, 0] + a[:, 1] + a[:, 2]
+    return np.maximum(np.maximum(a[0], a[1]), a[2])
 
 
 def _tiles(tri: np.ndarray, x0: np.ndarray, x1: np.ndarray, y0: np.ndarray, y1: np.ndarray):
     """Cut each bounding box into tiles of at most ``_TILE`` pixels a side."""
     nx = ((x1 - x0) // _TILE + 1).astype(np.int64)
     ny = ((y1 - y0) // _TILE + 1).astype(np.int64)
+    if np.all(nx == 1) and np.all(ny == 1):  # no big triangle: each box is one tile
+        return (tri, *(a.astype(np.int64) for a in (x0, x1, y0, y1)))
     per = nx * ny
     owner = np.repeat(np.arange(len(tri)), per)
     # Position of each tile within its own box, counted row by row.
@@ -395,8 +415,8 @@ def _tiles(tri: np.ndarray, x0: np.ndarray, x1: np.ndarray, y0: np.ndarray, y1: 
     return (tri[owner], *as_int)
 
 
-def _edges(tri: np.ndarray) -> tuple[np.ndarray, ...]:
-    """Per triangle and edge: start point, direction and inside threshold.
+def _edges(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """Per edge and triangle, rows (3, T): start point, direction and inside threshold.
 
     Edge ``i`` runs from vertex ``i + 1`` to ``i + 2`` and its function is
     positive on the side of vertex ``i`` (for a counter-clockwise triangle on
@@ -407,36 +427,60 @@ def _edges(tri: np.ndarray) -> tuple[np.ndarray, ...]:
     the threshold: 0 on a top or left edge, else the smallest positive double,
     so that ``f >= threshold`` is ``f > 0`` there.
     """
-    a = tri[:, [1, 2, 0]]
-    b = tri[:, [2, 0, 1]]
-    a_first = (a[..., 1] < b[..., 1]) | ((a[..., 1] == b[..., 1]) & (a[..., 0] < b[..., 0]))
-    start = np.where(a_first[..., None], a, b)
-    direction = b - a
-    dx, dy = direction[..., 0], direction[..., 1]
+    ax, ay = x[[1, 2, 0]], y[[1, 2, 0]]
+    bx, by = x[[2, 0, 1]], y[[2, 0, 1]]
+    a_first = (ay < by) | ((ay == by) & (ax < bx))
+    start_x, start_y = np.where(a_first, ax, bx), np.where(a_first, ay, by)
+    dx, dy = bx - ax, by - ay
     # Counter-clockwise on screen with y down, the left edges run downwards
     # and the top edges run right to left.
     top_left = (dy > 0) | ((dy == 0) & (dx < 0))
     threshold = np.where(top_left, 0.0, np.nextafter(0.0, 1.0))
-    return start, direction, threshold
+    # One (5, 3, T) array, so that a batch of jobs gathers all five at once.
+    return np.stack([start_x, start_y, dx, dy, threshold])
 
 
-def _cover(edges, which, x0, x1, y0, y1, gw: int, gh: int) -> tuple[np.ndarray, ...]:
-    """Fragments of the jobs ``which`` whose boxes fit a ``gh x gw`` grid."""
-    start, direction, threshold = (e[which] for e in edges)
-    px = (x0[:, None] + np.arange(gw)).astype(np.float64)  # (n, gw)
-    py = (y0[:, None] + np.arange(gh)).astype(np.float64)  # (n, gh)
-    inside = (px <= x1[:, None])[:, None, :] & (py <= y1[:, None])[:, :, None]
+def _cover(
+    edges: np.ndarray, which, x0, x1, y0, y1, gw: int, gh: int, width: int
+) -> tuple[np.ndarray, ...]:
+    """Fragments of the jobs ``which`` whose boxes fit a ``gh x gw`` grid.
+
+    Returns the linear pixel index ``y * width + x`` and triangle of each, and
+    the three edge functions as rows (3, k); job by job, and row by row
+    within each.
+    """
+    n = len(which)
+    start_x, start_y, dx, dy, threshold = np.take(edges, which, axis=2)  # each (3, n)
+    # The grid is laid out (gh, gw, n), jobs last: every numpy loop then runs
+    # over the many jobs rather than over the few pixels of a box side.
+    px = (x0 + np.arange(gw)[:, None]).astype(np.float64)  # (gw, n)
+    py = (y0 + np.arange(gh)[:, None]).astype(np.float64)  # (gh, n)
+    # The grid is rounded up from the box: its extra columns and rows are
+    # made NaN, which fails every comparison below, so no box mask is needed.
+    px[px > x1] = np.nan
+    py[py > y1] = np.nan
+    # The edge function is separable: a column term minus a row term (the
+    # three edges' at once), broadcast to the grid by one subtraction each.
+    columns = dy[:, None, :] * (px - start_x[:, None, :])  # (3, gw, n)
+    rows = dx[:, None, :] * (py - start_y[:, None, :])  # (3, gh, n)
+    inside = None
     values = []
     for i in range(3):
-        sx, sy = start[:, i, 0:1], start[:, i, 1:2]
-        ex, ey = direction[:, i, 0:1], direction[:, i, 1:2]
-        f = (ey * (px - sx))[:, None, :] - (ex * (py - sy))[:, :, None]
-        inside &= f >= threshold[:, i, None, None]
-        values.append(f)
-    job, iy, ix = np.nonzero(inside)
-    pixels = np.stack([x0[job] + ix, y0[job] + iy], axis=1)
-    f = np.stack([v[job, iy, ix] for v in values], axis=1)
-    return pixels, which[job], f
+        f = columns[i][None, :, :] - rows[i][:, None, :]
+        passed = f >= threshold[i]
+        if inside is None:
+            inside = passed
+        else:
+            inside &= passed
+        values.append(f.reshape(-1))
+    # Listed job by job, row by row, as rasterize() has always listed them.
+    hits = np.flatnonzero(inside.transpose(2, 0, 1))
+    job, cell = np.divmod(hits, gh * gw)
+    at = cell * n + job  # the same cells in the (gh, gw, n) layout
+    # Pixel index: the job's corner plus the cell's offset, y * width + x.
+    iy, ix = np.divmod(np.arange(gh * gw), gw)
+    pixel = (y0 * width + x0)[job] + (iy * width + ix)[cell]
+    return pixel, which[job], np.stack([v[at] for v in values])
 
 
 # --- The pipeline --------------------------------------------------------------
@@ -448,8 +492,8 @@ class _Fragments:
 
     pixel: np.ndarray  # (K,) linear index y * W + x
     face: np.ndarray  # (K,) index of the original face
-    corners: np.ndarray  # (K, 3) vertex indices (into the clipped vertex list)
-    weights: np.ndarray  # (K, 3) perspective-correct barycentric weights
+    corners: np.ndarray  # (3, K) vertex indices (into the clipped vertex list)
+    weights: np.ndarray  # (3, K) perspective-correct barycentric weights
     depth: np.ndarray  # (K,) window depth
     sources: np.ndarray  # see clip_near
     t: np.ndarray
@@ -461,8 +505,9 @@ def _corner_values(per_corner: np.ndarray, f: np.ndarray, frags: _Fragments) -> 
     A vertex made by clipping blends two vertices of its parent face; their
     values are looked up at the parent's corners that hold them.
     """
-    sources = frags.sources[frags.corners]  # (K, 3, 2) vertex indices
-    t = frags.t[frags.corners][..., None]
+    corners = frags.corners.T
+    sources = frags.sources[corners]  # (K, 3, 2) vertex indices
+    t = frags.t[corners][..., None]
     face = frags.face
     slot = np.argmax(f[face][:, None, None, :] == sources[..., None], axis=-1)  # (K, 3, 2)
     values = per_corner[face[:, None, None], slot]  # (K, 3, 2, C)
@@ -505,29 +550,42 @@ def _visible(
     # Near clipping leaves w >= near > 0 for a perspective camera; a projection
     # that still yields w <= 0 (not a camera) has nothing drawable there.
     w = clip[:, 3]
-    good = np.all(w[tri_faces] > 0, axis=1)
-    tri_faces, parent = tri_faces[good], parent[good]
+    if not np.all(w > 0):
+        good = np.all(w[tri_faces] > 0, axis=1)
+        tri_faces, parent = tri_faces[good], parent[good]
     safe_w = np.where(w > 0, w, 1.0)  # the others belong to no triangle left
-    corners = viewport(clip[:, :3] / safe_w[:, None], width, height)[tri_faces]  # (T, 3, 3)
-    x, y = corners[..., 0], corners[..., 1]
-    area = (x[:, 1] - x[:, 0]) * (y[:, 2] - y[:, 0]) - (x[:, 2] - x[:, 0]) * (y[:, 1] - y[:, 0])
-    front = area < 0  # counter-clockwise on screen, whose y axis points down
-    tri_faces, parent, corners = tri_faces[front], parent[front], corners[front]
+    window = viewport(clip[:, :3] / safe_w[:, None], width, height)
+    # Per-triangle data from here on are component rows (see _twice_area).
+    corners = np.ascontiguousarray(tri_faces.T)  # (3, T) vertex indices
+    x, y = window[:, 0][corners], window[:, 1][corners]
+    front = _twice_area(x, y) < 0  # counter-clockwise on screen
+    corners, parent = corners[:, front], parent[front]
 
-    pixels, tri, bary = _rasterize(corners[..., :2], width, height)
-    depth = np.einsum("kj,kj->k", bary, corners[tri, :, 2])
-    pixel = pixels[:, 1] * width + pixels[:, 0]
+    pixel, tri, bary = _rasterize(x[:, front], y[:, front], width, height)
+    # (np.take along an axis gathers far faster than fancy indexing does.)
+    corners = np.take(corners, tri, axis=1)  # (3, K): the fragments' triangles from here on
+    depth = _dot3(bary, window[:, 2][corners])
+    face = parent[tri]
     keep = depth <= 1.0  # beyond the far plane
     if not keep.all():
-        pixel, tri, bary, depth = pixel[keep], tri[keep], bary[keep], depth[keep]
-    win_at = _nearest(pixel, depth, parent[tri], width * height)
+        pixel, face, corners, bary, depth = _select(
+            np.flatnonzero(keep), pixel, face, corners, bary, depth
+        )
+    win_at = _nearest(pixel, depth, face, width * height)
     if win_at is not None:
-        pixel, tri, bary, depth = pixel[win_at], tri[win_at], bary[win_at], depth[win_at]
+        pixel, face, corners, bary, depth = _select(win_at, pixel, face, corners, bary, depth)
 
-    inverse_w = 1.0 / safe_w[tri_faces[tri]]
-    weights = bary * inverse_w
-    weights /= _row_sum(weights)[:, None]
-    return _Fragments(pixel, parent[tri], tri_faces[tri], weights, depth, sources, t)
+    weights = bary  # no longer needed: reused in place
+    inverse_w = 1.0 / safe_w
+    for j in range(3):
+        weights[j] *= inverse_w[corners[j]]
+    weights /= weights[0] + weights[1] + weights[2]
+    return _Fragments(pixel, face, corners, weights, depth, sources, t)
+
+
+def _select(which: np.ndarray, *arrays: np.ndarray) -> list[np.ndarray]:
+    """The fragments ``which`` (indices) of per-fragment arrays, (K,) or rows (3, K)."""
+    return [np.take(a, which, axis=-1) for a in arrays]
 
 
 def _nearest(
@@ -542,9 +600,13 @@ def _nearest(
     ``GL_LESS`` keeps. Only pixels covered more than once need sorting; on a
     closed mesh after culling that is a small fraction.
     """
-    count = np.bincount(pixel, minlength=size)
-    if len(count) == 0 or count.max() <= 1:
+    # A closed mesh after culling covers each pixel once or not at all: a
+    # mask of the pixels hit finds that with less memory than a count would.
+    hit = np.zeros(size, dtype=bool)
+    hit[pixel] = True
+    if np.count_nonzero(hit) == len(pixel):
         return None
+    count = np.bincount(pixel, minlength=size)
     contested = count[pixel] > 1
     alone = np.flatnonzero(~contested)
     rivals = np.flatnonzero(contested)
@@ -762,7 +824,11 @@ def render(
     eye = np.linalg.solve(view, [0.0, 0.0, 0.0, 1.0])
     eye = eye[:3] / eye[3]
     frags = _visible(world, f, view, projection, w, h)
-    image = np.broadcast_to(back, (h * w, 3)).copy()
+    # np.zeros gets memory the system has zeroed already, so the usual black
+    # background costs no pass over the image.
+    image = np.zeros((h * w, 3))
+    if back.any():
+        image[:] = back
     if len(frags.pixel) == 0:
         return image.reshape(h, w, 3)
 
@@ -777,31 +843,110 @@ def render(
         ]
 
     def at_fragments(per_vertex: np.ndarray) -> np.ndarray:
-        carried = _carry(per_vertex, frags.sources, frags.t)
-        return interpolate(carried[frags.corners], frags.weights)
+        """Per-vertex values (V, C) interpolated at the fragments, as rows (C, K)."""
+        return _blend_rows(_vertex_rows(per_vertex, frags), frags.corners, frags.weights)
 
     def uv_at_fragments() -> np.ndarray:
         if coords.ndim == 2:
-            return at_fragments(coords)
+            return at_fragments(coords).T
         per_corner = coords[:, ::-1] if np.linalg.det(model[:3, :3]) < 0 else coords
-        return interpolate(_corner_values(per_corner, f, frags), frags.weights)
+        values = _corner_values(per_corner, f, frags)  # (K, 3, 2)
+        return _blend(frags.weights[:, :, None], values[:, 0], values[:, 1], values[:, 2])
+
+    # Light as graphics.illumination.shade does, on component rows (3, N), and
+    # with its checks made once here rather than on every call.
+    def lighting(points: np.ndarray, normals: np.ndarray) -> list[np.ndarray]:
+        unit = _unit(normals, "normals")
+        checked = _check_lighting(lights, material)
+        return [_shade(points, unit, eye, checked, m) for m in parts]
 
     if shading == "flat":
         # Light each visible face once, at its centroid.
         seen, back_index = np.unique(frags.face, return_inverse=True)
         centroids = world[f[seen]].mean(axis=1)
-        lit = [shade(centroids, normals[seen], eye, lights, m)[back_index] for m in parts]
+        at_faces = lighting(centroids.T.copy(), normals[seen].T.copy())
+        lit = [colours[:, back_index] for colours in at_faces]
     elif shading == "gouraud":
-        lit = [at_fragments(shade(world, normals, eye, lights, m)) for m in parts]
+        at_vertices = lighting(world.T.copy(), normals.T.copy())
+        lit = [at_fragments(colours.T) for colours in at_vertices]
     else:
-        both = at_fragments(np.concatenate([world, normals], axis=1))
-        lit = [shade(both[:, :3], both[:, 3:], eye, lights, m) for m in parts]
+        table = _vertex_rows(np.concatenate([world, normals], axis=1), frags)
+        lit = _phong(table, frags, eye, lights, material, parts)
 
     if tex is None:
         color = lit[0]
     else:
         texel = sample_bilinear(tex, uv_at_fragments())
-        color = texel * lit[0] + lit[1]
+        color = texel.T * lit[0] + lit[1]
     # Interpolated colours may stray past 1 by a rounding error.
-    image[frags.pixel] = np.clip(color, 0.0, 1.0)
+    image[frags.pixel] = np.clip(color, 0.0, 1.0, out=color).T
     return image.reshape(h, w, 3)
+
+
+def _vertex_rows(per_vertex: np.ndarray, frags: _Fragments) -> np.ndarray:
+    """Per-vertex values (V, C) as rows (C, V + M), with the vertices clipping made."""
+    n = len(per_vertex)
+    if len(frags.sources) > n:
+        made = _carry(per_vertex, frags.sources[n:], frags.t[n:])
+        per_vertex = np.concatenate([per_vertex, made])
+    return np.ascontiguousarray(per_vertex.T)
+
+
+# Fragments interpolated and lit per chunk in Phong shading: the chunk's
+# positions and normals, (6, _CHUNK), and the lighting's temporaries stay in
+# cache, and no fresh memory is needed for arrays over every fragment.
+_CHUNK = 2**13
+
+
+def _phong(
+    table: np.ndarray,
+    frags: _Fragments,
+    eye: np.ndarray,
+    lights: Light | Sequence[Light],
+    material: Material,
+    parts: list[Material],
+) -> list[np.ndarray]:
+    """Per-pixel lighting, (3, K) for each of ``parts``, from positions and normals (6, V)."""
+    count = len(frags.pixel)
+    try:
+        checked = _check_lighting(lights, material)
+        lit = [np.empty((3, count)) for _ in parts]
+        for start in range(0, count, _CHUNK):
+            rows = slice(start, start + _CHUNK)
+            both = _blend_rows(table, frags.corners[:, rows], frags.weights[:, rows])
+            unit = _unit(both[3:], "normals")
+            for out, part in zip(lit, parts, strict=True):
+                out[:, rows] = _shade(both[:3], unit, eye, checked, part)
+        return lit
+    except ValueError:
+        pass
+    # Raise what shade() over all the fragments at once raises: its checks in
+    # its order, and the index of the bad one among all.
+    both = _blend_rows(table, frags.corners, frags.weights)
+    unit = _unit(both[3:], "normals")
+    checked = _check_lighting(lights, material)
+    return [_shade(both[:3], unit, eye, checked, part) for part in parts]
+
+
+def _blend(weights: np.ndarray, v0: Any, v1: Any, v2: Any) -> np.ndarray:
+    """``weights[0] v0 + weights[1] v1 + weights[2] v2``, summed in that order.
+
+    The order of :func:`graphics.shading.interpolate`, so the values are its own.
+    """
+    return weights[0] * v0 + weights[1] * v1 + weights[2] * v2
+
+
+def _blend_rows(table: np.ndarray, corners: np.ndarray, weights: np.ndarray) -> np.ndarray:
+    """Rows (C, V) of per-vertex values blended at fragments with corners and weights (3, K).
+
+    :func:`_blend`, gathering and accumulating one corner at a time in place
+    to keep the (C, K) temporaries few.
+    """
+    out = np.take(table, corners[0], axis=1)
+    out *= weights[0]
+    term = np.empty_like(out)
+    for j in (1, 2):
+        np.take(table, corners[j], axis=1, out=term)
+        term *= weights[j]
+        out += term
+    return out

@@ -354,3 +354,83 @@ def test_light_does_not_freeze_the_callers_array():
     light = Light(position)
     position[0] = 9.0
     assert light.position[0] == 1.0
+
+
+# --- shade on many points ------------------------------------------------------------------
+
+
+def summed_phong(points, normals, eye, lights, material):
+    """shade() from its definition: ke plus phong_intensity per light, clipped."""
+    expected = np.broadcast_to(material.ke, points.shape).copy()
+    for light in lights:
+        to_light = light.position - points
+        expected += phong_intensity(
+            normals,
+            to_light,
+            eye - points,
+            light.ambient,
+            light.diffuse,
+            light.specular,
+            material.ka,
+            material.kd,
+            material.ks,
+            material.shininess,
+            f_att=attenuation(np.linalg.norm(to_light, axis=1), *light.attenuation),
+        )
+    return np.clip(expected, 0.0, 1.0)
+
+
+def test_shade_agrees_with_phong_intensity_over_many_points_in_any_memory_layout():
+    # 20,000 points: shade works through them in chunks of a few thousand.
+    rng = np.random.default_rng(0)
+    points, normals = rng.normal(size=(20_000, 3)), rng.normal(size=(20_000, 3))
+    eye = np.array([0.5, -1.0, 9.0])
+    lights = [
+        Light([3.0, 4.0, 5.0], diffuse=[0.9, 0.5, 0.2], attenuation=(0.3, 0.1, 0.05)),
+        Light([-4.0, 1.0, 2.0], specular=0.6),
+    ]
+    material = Material(ka=0.2, kd=0.5, ks=[0.3, 0.5, 0.7], shininess=9.0, ke=0.01)
+    expected = summed_phong(points, normals, eye, lights, material)
+    ours = shade(points, normals, eye, lights, material)
+    np.testing.assert_allclose(ours, expected, atol=1e-14)
+    assert ours.flags.c_contiguous
+    transposed = shade(np.asfortranarray(points), normals.T.copy().T, eye, lights, material)
+    np.testing.assert_allclose(transposed, expected, atol=1e-14)
+
+
+def test_shade_constant_attenuation_divides_diffuse_and_specular_only():
+    points, normals = [[0.0, 0.0, 0.0]], [UP]
+    material = Material(ka=0.5, kd=0.3, ks=0.1)
+    light = Light([0.0, 0.0, 3.0], ambient=0.4, attenuation=(4.0, 0.0, 0.0))
+    # ambient 0.4·0.5 + (1/4)·(0.3 + 0.1): eye and light straight above
+    out = shade(points, normals, [0.0, 0.0, 5.0], light, material)
+    np.testing.assert_allclose(out, [[0.3, 0.3, 0.3]], atol=1e-15)
+    # c < 1 attenuates by min(1, 1/c) = 1, not 1/c
+    weak = Light([0.0, 0.0, 3.0], ambient=0.4, attenuation=(0.5, 0.0, 0.0))
+    out = shade(points, normals, [0.0, 0.0, 5.0], weak, material)
+    np.testing.assert_allclose(out, [[0.6, 0.6, 0.6]], atol=1e-15)
+
+
+def test_shade_with_shininess_zero_has_the_full_highlight_wherever_lit():
+    # v·r < 0 here, max(0, v·r) = 0, yet 0^0 = 1 on the lit side: the
+    # highlight is ks·is; on the unlit side (normal -z) there is none.
+    light = Light([1.0, 0.0, 1.0], ambient=0.0, diffuse=0.0, specular=0.5)
+    material = Material(ka=0.0, kd=0.0, ks=0.8, shininess=0.0)
+    out = shade([[0.0, 0.0, 0.0], [0.0, 0.0, 0.0]], [UP, -UP], [1.0, 0.0, 0.2], light, material)
+    np.testing.assert_allclose(out, [[0.4, 0.4, 0.4], [0.0, 0.0, 0.0]], atol=1e-15)
+
+
+def test_shade_names_a_point_on_the_eye_or_a_light_by_its_index_among_all():
+    rng = np.random.default_rng(0)
+    points, normals = rng.normal(size=(20_000, 3)), rng.normal(size=(20_000, 3))
+    eye, light = np.array([0.0, 0.0, 9.0]), Light([3.0, 4.0, 5.0])
+    points[17_000] = light.position
+    with pytest.raises(ValueError, match="light.position - points .* at index 17000"):
+        shade(points, normals, eye, light, Material())
+    # The eye is checked first, over every point, as if unchunked.
+    points[19_999] = eye
+    with pytest.raises(ValueError, match="eye - points .* at index 19999"):
+        shade(points, normals, eye, light, Material())
+    normals[12_345] = 0.0
+    with pytest.raises(ValueError, match="normals must be non-zero .* at index 12345"):
+        shade(points, normals, eye, light, Material())

@@ -9,9 +9,10 @@ from hypothesis import strategies as st
 
 from graphics import meshes
 from graphics.camera import look_at, orthographic, perspective, pixel_to_ndc
-from graphics.illumination import Light, Material
+from graphics.illumination import Light, Material, shade
 from graphics.picking import pick, pick_ray
 from graphics.render import clip_near, face_buffer, rasterize, render, viewport
+from graphics.shading import vertex_normals
 
 EYE4 = np.eye(4)
 FRONT_VIEW = look_at([0.0, 0.0, 3.0], [0.0, 0.0, 0.0], [0.0, 1.0, 0.0])
@@ -577,3 +578,55 @@ def test_vertices_in_no_face_are_allowed_and_change_nothing(shading):
     np.testing.assert_array_equal(
         render(extra, faces + 1, **kwargs), render(vertices, faces, **kwargs)
     )
+
+
+# --- phong over many pixels ------------------------------------------------------
+
+
+def ray_hits(vertices, faces, face, view, projection):
+    """Independent of the rasterizer: where each covered pixel's ray meets its face.
+
+    Returns the pixels (ys, xs), the world-space hit points and their 3-D
+    barycentric weights in the face, found by intersecting the pick ray with
+    the face's plane (Cramer's rule on the edge vectors).
+    """
+    height, width = face.shape
+    ys, xs = np.nonzero(face >= 0)
+    origin, direction = pick_ray(xs, ys, width, height, view, projection)
+    a, b, c = (vertices[faces[face[ys, xs], k]] for k in range(3))
+    normal = np.cross(b - a, c - a)
+    t = np.sum((a - origin) * normal, axis=1) / np.sum(direction * normal, axis=1)
+    hit = origin + t[:, None] * direction
+    area = np.sum(normal * normal, axis=1)
+    beta = np.sum(np.cross(hit - a, c - a) * normal, axis=1) / area
+    gamma = np.sum(np.cross(b - a, hit - a) * normal, axis=1) / area
+    return ys, xs, hit, np.stack([1 - beta - gamma, beta, gamma], axis=1)
+
+
+def test_phong_pixels_are_shade_at_the_ray_hit_with_interpolated_normals():
+    # 128 x 128 covers about 9,000 pixels: more than one chunk of fragments.
+    vertices, faces = meshes.uv_sphere(10, 20)
+    kwargs = camera_kwargs(128, 128)
+    lights = [Light([3.0, 3.0, 5.0]), Light([-4.0, 1.0, 2.0], diffuse=[0.2, 0.6, 0.9])]
+    material = Material(kd=[0.8, 0.3, 0.2], ks=0.6, shininess=24.0)
+    image = render(vertices, faces, lights=lights, material=material, shading="phong", **kwargs)
+    face, _ = face_buffer(vertices, faces, **kwargs)
+    ys, xs, hit, bary = ray_hits(vertices, faces, face, kwargs["view"], kwargs["projection"])
+    assert len(ys) > 8192
+    normals = vertex_normals(vertices, faces)[faces[face[ys, xs]]]  # (K, 3, 3)
+    expected = shade(hit, np.einsum("kj,kjc->kc", bary, normals), [0.0, 0.0, 3.0], lights, material)
+    np.testing.assert_allclose(image[ys, xs], expected, atol=1e-9)
+    assert np.all(image[face < 0] == 0.0)
+
+
+def test_a_white_texture_leaves_a_phong_image_unchanged_over_many_pixels():
+    # The texture splits the lighting in two parts; both go through the chunks.
+    vertices, faces = meshes.uv_sphere(10, 20)
+    kwargs = dict(lights=Light([3.0, 3.0, 5.0]), material=Material(ka=0.1, kd=0.4, ks=0.4))
+    kwargs |= camera_kwargs(128, 128)
+    plain = render(vertices, faces, **kwargs)
+    uv = np.random.default_rng(0).uniform(size=(len(vertices), 2))
+    white = render(vertices, faces, texture=np.ones((3, 5, 3)), uv=uv, **kwargs)
+    assert np.count_nonzero(plain.any(axis=2)) > 8192
+    assert plain.max() < 1.0  # nothing clipped, so the split changes only rounding
+    np.testing.assert_allclose(white, plain, atol=1e-12)
