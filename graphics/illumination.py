@@ -408,6 +408,10 @@ def _check_lighting(lights: Light | Sequence[Light], material: Material) -> list
     """The ``lights`` and ``material`` arguments of :func:`shade`, checked; lights as a list."""
     if isinstance(lights, Light):
         lights = [lights]
+    if not isinstance(lights, Sequence):
+        raise ValueError(
+            f"lights must be a Light or a sequence of Lights; got {type(lights).__name__}"
+        )
     lights = list(lights)
     for i, light in enumerate(lights):
         if not isinstance(light, Light):

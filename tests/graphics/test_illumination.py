@@ -434,3 +434,10 @@ def test_shade_names_a_point_on_the_eye_or_a_light_by_its_index_among_all():
     normals[12_345] = 0.0
     with pytest.raises(ValueError, match="normals must be non-zero .* at index 12345"):
         shade(points, normals, eye, light, Material())
+
+
+def test_shade_rejects_lights_that_are_not_a_sequence():
+    with pytest.raises(
+        ValueError, match=r"lights must be a Light or a sequence of Lights; got int"
+    ):
+        shade([[0.0, 0.0, 0.0]], [[0.0, 0.0, 1.0]], [0.0, 0.0, 5.0], 5, Material())
