@@ -3,13 +3,127 @@
 from __future__ import annotations
 
 import argparse
+import sys
+
+
+def _grade(args: argparse.Namespace) -> int:
+    from grader.grade import main
+
+    results = main(args.submissions, args.out, jobs=args.jobs, timeout=args.timeout)
+    errors = sum(1 for r in results if r.error)
+    print(
+        f"graded {len(results)} notebook(s) into {args.out}/grades.csv"
+        + (f"; {errors} with errors (see the error column)" if errors else ""),
+        file=sys.stderr,
+    )
+    return 0
+
+
+def _check(args: argparse.Namespace) -> int:
+    from grader.check import main
+
+    return main(args.notebook, timeout=args.timeout)
+
+
+def _release(args: argparse.Namespace) -> int:
+    from grader.release import ReleaseError, main
+
+    try:
+        written = main(args.solutions_dir, args.notebooks_dir)
+    except ReleaseError as exc:
+        print(f"grader release: error: {exc}", file=sys.stderr)
+        return 1
+    for path in written:
+        print(f"wrote {path}")
+    if not written:
+        print(f"{args.notebooks_dir} is up to date")
+    return 0
+
+
+def _gradescope(args: argparse.Namespace) -> int:
+    from grader.gradescope import main
+
+    path = main(args.out, timeout=args.timeout)
+    print(f"wrote {path}")
+    return 0
 
 
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
-        prog="grader", description="Grade the course's notebooks against the reference."
+        prog="grader",
+        description=(
+            "Grade the course's notebooks against the reference in `graphics`. "
+            "Learner code runs in an isolated child process (bubblewrap where available); "
+            "the tests and comparisons run in the grader."
+        ),
     )
-    parser.add_subparsers(dest="verb", metavar="VERB")
+    verbs = parser.add_subparsers(dest="verb", metavar="VERB")
+
+    grade = verbs.add_parser(
+        "grade",
+        help="grade notebooks into a gradebook and feedback pages",
+        description=(
+            "Grade notebooks (files, or folders searched recursively for *.ipynb). "
+            "A notebook named like the course's (01_transformations_2d.ipynb) is named "
+            "after its folder, the learner (subs/alice/01_transformations_2d.ipynb -> alice); "
+            "any other file after itself, its notebook read from the metadata "
+            '{"grader": {"notebook": "NN_name"}}. Writes DIR/grades.csv (submission, total, '
+            "max, one column per question, notebook, error; one row per learner and notebook), "
+            "DIR/<submission>.json (every case) and DIR/<submission>.html (feedback)."
+        ),
+    )
+    grade.add_argument("submissions", nargs="+", metavar="SUBMISSIONS", help="notebooks or folders")
+    grade.add_argument("--out", required=True, metavar="DIR", help="output directory")
+    grade.add_argument(
+        "--jobs", type=int, default=1, metavar="N", help="worker processes (default 1)"
+    )
+    grade.add_argument(
+        "--timeout",
+        type=float,
+        default=10.0,
+        metavar="S",
+        help="seconds one notebook cell or one call may take (default 10)",
+    )
+    grade.set_defaults(run=_grade)
+
+    check = verbs.add_parser(
+        "check",
+        help="grade one notebook and print the result for its learner",
+        description="Run every question of one notebook (in the sandbox) and print a summary.",
+    )
+    check.add_argument("notebook", metavar="NOTEBOOK", help="a .ipynb file")
+    check.add_argument(
+        "--timeout", type=float, default=10.0, metavar="S", help="per call (default 10)"
+    )
+    check.set_defaults(run=_check)
+
+    release = verbs.add_parser(
+        "release",
+        help="make learner notebooks from the solution notebooks",
+        description=(
+            "Copy every notebook of SOLUTIONS_DIR into NOTEBOOKS_DIR with each region between "
+            "'### BEGIN SOLUTION' and '### END SOLUTION' replaced by "
+            "raise NotImplementedError(...), outputs cleared; byte-identical on re-runs."
+        ),
+    )
+    release.add_argument("solutions_dir", metavar="SOLUTIONS_DIR")
+    release.add_argument("notebooks_dir", metavar="NOTEBOOKS_DIR")
+    release.set_defaults(run=_release)
+
+    gradescope = verbs.add_parser(
+        "gradescope",
+        help="build a Gradescope autograder zip",
+        description=(
+            "Write a Gradescope autograder: a zip with setup.sh (installs bubblewrap and this "
+            "course from an sdist built now) and run_autograder (grades "
+            "/autograder/submission/*.ipynb into /autograder/results/results.json)."
+        ),
+    )
+    gradescope.add_argument(
+        "--out", default="autograder.zip", metavar="ZIP", help="default autograder.zip"
+    )
+    gradescope.add_argument("--timeout", type=float, default=10.0, metavar="S", help="per call")
+    gradescope.set_defaults(run=_gradescope)
     return parser
 
 
@@ -18,4 +132,17 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     if args.verb is None:
         parser.print_help()
-    return 0
+        return 0
+    if getattr(args, "jobs", 1) < 1:
+        parser.error(f"--jobs must be >= 1; got {args.jobs}")
+    if getattr(args, "timeout", 1) <= 0:
+        parser.error(f"--timeout must be > 0; got {args.timeout}")
+    try:
+        return args.run(args)
+    except KeyboardInterrupt:
+        print("grader: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

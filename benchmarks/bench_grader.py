@@ -1,0 +1,122 @@
+"""The grader: one notebook against nbclient in a fresh process; a class of 100 with --jobs 2.
+
+nbgrader and otter-grader execute each notebook in a fresh kernel (nbclient);
+the grader starts a sandboxed child per notebook in a long-lived worker and
+runs the tests in the worker. The class figure is extrapolated to the whole
+course (11 notebooks × 100 learners) from the per-notebook cost of grading
+the 11 solution notebooks.
+"""
+
+from __future__ import annotations
+
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+from benchmarks._harness import Row, Table
+
+PROJECT = Path(__file__).resolve().parent.parent
+EXAMPLES = PROJECT / "examples" / "submissions"
+NOTEBOOK = EXAMPLES / "ada" / "01_transformations_2d.ipynb"
+# cy's infinite loop would measure the time limit, not the grader.
+CLASS_MIX = ["ada", "ben", "dee", "eli", "fay", "gus"]
+NBCLIENT = (
+    "import sys, nbformat, nbclient; "
+    "nb = nbformat.read(sys.argv[1], as_version=4); "
+    "nbclient.NotebookClient(nb, kernel_name='python3', timeout=60).execute()"
+)
+
+
+def _nbclient_fresh_process() -> None:
+    subprocess.run(
+        [sys.executable, "-c", NBCLIENT, str(NOTEBOOK)],
+        check=True,
+        capture_output=True,
+        cwd=NOTEBOOK.parent,
+    )
+
+
+def _grader_check_fresh_process() -> None:
+    subprocess.run(
+        [sys.executable, "-m", "grader.cli", "check", str(NOTEBOOK)],
+        check=True,
+        capture_output=True,
+    )
+
+
+def _print(table: Table, row: Row) -> None:
+    table.rows.append(row)
+    print(table.format_row(row), flush=True)
+
+
+def run(table: Table) -> None:
+    from grader.grade import grade_one, main
+    from grader.sandbox import method
+
+    sandbox = method()
+    single = table.compare(
+        "grade one notebook 01 (warm worker)",
+        lambda: grade_one(NOTEBOOK, sandbox=sandbox),
+        "nbclient, fresh process",
+        _nbclient_fresh_process,
+        goal="<= 0.25x",
+        note=f"sandbox: {sandbox}",
+        repeat=3,
+    )
+
+    table.compare(
+        "grader check notebook 01, fresh process",
+        _grader_check_fresh_process,
+        "nbclient, fresh process",
+        _nbclient_fresh_process,
+        note="both pay their start-up: python, pytest / a kernel",
+        repeat=3,
+    )
+
+    with tempfile.TemporaryDirectory(prefix="bench-grader-") as tmp:
+        subs = Path(tmp) / "subs"
+        for i in range(100):
+            learner = CLASS_MIX[i % len(CLASS_MIX)]
+            target = subs / f"learner{i:03d}" / NOTEBOOK.name
+            target.parent.mkdir(parents=True)
+            shutil.copyfile(EXAMPLES / learner / NOTEBOOK.name, target)
+        start = time.perf_counter()
+        results = main([subs], Path(tmp) / "out", jobs=2, progress=False)
+        wall = time.perf_counter() - start
+        assert len(results) == 100
+
+        solutions = sorted((PROJECT / "solutions").glob("*.ipynb"))
+        costs = {}
+        for path in solutions:
+            grade_one(path, sandbox=sandbox)  # warm the suite's imports
+            begin = time.perf_counter()
+            grade_one(path, sandbox=sandbox)
+            costs[path.stem] = time.perf_counter() - begin
+    _print(
+        table,
+        Row(
+            "class of 100, notebook 01, --jobs 2 (wall)",
+            wall,
+            "nbclient x100 / 2 (est.)",
+            single.theirs * 100 / 2,
+            note=f"{wall / 100 * 1e3:.0f} ms per submission",
+        ),
+    )
+    first = costs.get("01_transformations_2d")
+    if first:
+        course = wall * sum(costs.values()) / first
+        per = ", ".join(f"{k[:2]} {v * 1e3:.0f}" for k, v in costs.items())
+        _print(
+            table,
+            Row(
+                "course: 11 notebooks x 100 learners (extrap.)",
+                course,
+                "goal: 5 min",
+                300.0,
+                goal="< 1x",
+                note=f"ms per solution notebook, 1 worker: {per}",
+            ),
+        )

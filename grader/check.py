@@ -1,0 +1,206 @@
+"""``check()`` for the notebook, ``grader check NOTEBOOK`` for the terminal.
+
+In the notebook the learner's own functions are tested in process (it is the
+learner's own machine): :class:`NamespaceSubmission` passes arguments and
+answers through the same wire encoding as the sandbox, so both paths see the
+same values, and only the question's public cases run. In a terminal,
+:func:`main` grades a whole notebook through the sandbox, as ``grader grade``
+would, and prints a summary.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+from collections.abc import Callable, Mapping
+from typing import Any
+
+from grader import wire
+from grader.errors import SubmissionError
+from grader.results import QuestionResult
+from grader.submission import Submission
+
+
+class NamespaceSubmission(Submission):
+    """The ``submission`` fixture over a dict of functions, in this process.
+
+    Examples
+    --------
+    >>> sub = NamespaceSubmission({"twice": lambda x: 2 * x})
+    >>> sub.twice(21)
+    42
+    >>> sub.thrice(1)
+    Traceback (most recent call last):
+    ...
+    grader.errors.SubmissionError: the notebook defines no function thrice
+    """
+
+    sandbox = "in-process"
+
+    def __init__(self, namespace: Mapping[str, Any]) -> None:
+        super().__init__()
+        self._namespace = namespace
+
+    def _call(self, name: str, args: tuple[Any, ...], kwargs: dict[str, Any]) -> Any:
+        function = self._namespace.get(name)
+        if function is None:
+            raise SubmissionError("missing", f"the notebook defines no function {name}")
+        if not callable(function):
+            raise SubmissionError(
+                "missing", f"{name} is a {wire.describe(function)}, not a function"
+            )
+        args, kwargs = wire.roundtrip(tuple(args)), wire.roundtrip(dict(kwargs))
+        try:
+            value = function(*args, **kwargs)
+        except Exception as exc:  # the learner's error is the answer being graded
+            raise SubmissionError(
+                "raised",
+                f"{name} raised {type(exc).__name__}: {str(exc)[:300]}",
+                exc_type=type(exc).__name__,
+            ) from None
+        try:
+            return wire.roundtrip(value)
+        except wire.UnsupportedValue as exc:
+            raise SubmissionError("unsupported", _unsupported(name, str(exc))) from None
+
+
+def _unsupported(name: str, what: str) -> str:
+    return (
+        f"{name} returned {what}: only numbers, strings, lists, tuples, dicts "
+        "and numeric numpy arrays can be graded"
+    )
+
+
+class CheckResult(QuestionResult):
+    """What ``check()`` returns: a table in the notebook, a summary in a terminal.
+
+    ``check()`` shows the table itself (so that it appears wherever the call is
+    in the cell); when the call is also the cell's last line, IPython would show
+    the returned value a second time, so that one display is skipped.
+    """
+
+    _shown_in: int | None = None
+
+    def _ipython_display_(self) -> None:
+        from IPython import get_ipython
+        from IPython.display import HTML, display
+
+        shell = get_ipython()
+        if shell is not None and self._shown_in == shell.execution_count:
+            self._shown_in = None
+            return
+        display(HTML(self._repr_html_()))
+
+    def __repr__(self) -> str:
+        return str(self)
+
+
+def _notebook_of(name: str, suites_dir: str | os.PathLike[str] | None) -> str:
+    """The notebook whose suite grades the question ``name``."""
+    from grader.suites import find_suites
+
+    for notebook, suite in find_suites(suites_dir).items():
+        if name in suite.questions:
+            return notebook
+    raise LookupError(f"no question is called {name!r}")
+
+
+def check(
+    name_or_function: str | Callable[..., Any],
+    namespace: Mapping[str, Any] | None = None,
+    *,
+    suites_dir: str | os.PathLike[str] | None = None,
+    display: bool = True,
+) -> QuestionResult:
+    """Run the public cases of one question against the learner's function.
+
+    Parameters
+    ----------
+    name_or_function : str or function
+        The question, by name (``"rotation_2d"``) or as the function itself.
+    namespace : mapping, optional
+        Where to find the function by name; by default the notebook's
+        (``get_ipython().user_ns``). A function passed itself is used as is.
+    display : bool
+        Show the table in the notebook (an HTML table where IPython can show
+        one); the result is returned either way.
+
+    Returns
+    -------
+    CheckResult
+        A :class:`~grader.results.QuestionResult`: its cases, with input,
+        expected, got and pass; ``score`` and ``points``.
+    """
+    from grader.plugin import run_suite
+
+    if callable(name_or_function) and not isinstance(name_or_function, str):
+        name = getattr(name_or_function, "__name__", None)
+        if not isinstance(name, str):
+            raise ValueError(
+                f"name_or_function must be a name or a function; got {name_or_function!r}"
+            )
+        namespace = {name: name_or_function}
+    elif isinstance(name_or_function, str):
+        name = name_or_function
+        if namespace is None:
+            namespace = _user_namespace()
+    else:
+        raise ValueError(f"name_or_function must be a name or a function; got {name_or_function!r}")
+    notebook = _notebook_of(name, suites_dir)
+    result = run_suite(
+        notebook,
+        NamespaceSubmission(namespace),
+        public_only=True,
+        questions=[name],
+        suites_dir=suites_dir,
+    )
+    if result.error:
+        raise RuntimeError(f"check({name!r}) could not run: {result.error}")
+    try:
+        found = result.question(name)
+    except KeyError:
+        found = QuestionResult(name, 0.0)
+    outcome = CheckResult(found.question, found.points, found.cases)
+    if display:
+        _show(outcome)
+    return outcome
+
+
+def _user_namespace() -> Mapping[str, Any]:
+    try:
+        from IPython import get_ipython
+    except ImportError:
+        get_ipython = None
+    shell = get_ipython() if get_ipython is not None else None
+    if shell is None:
+        raise ValueError(
+            "check(name) looks the function up in the notebook; outside one pass "
+            "namespace=globals() or the function itself"
+        )
+    return shell.user_ns
+
+
+def _show(outcome: CheckResult) -> None:
+    try:
+        from IPython import get_ipython
+        from IPython.display import HTML, display
+    except ImportError:
+        print(outcome)
+        return
+    shell = get_ipython()
+    if shell is None:
+        print(outcome)
+    else:
+        display(HTML(outcome._repr_html_()))
+        outcome._shown_in = shell.execution_count
+
+
+def main(notebook: str, *, timeout: float | None = None, suites_dir: str | None = None) -> int:
+    """``grader check NOTEBOOK``: grade one notebook in the sandbox and print a summary."""
+    from grader.grade import grade_one
+    from grader.report.text import submission_text
+
+    result = grade_one(notebook, timeout=timeout, suites_dir=suites_dir)
+    print(submission_text(result))
+    sys.stdout.flush()
+    return 1 if result.error else 0

@@ -1,0 +1,279 @@
+"""The learner's side: runs INSIDE the sandboxed child, knows nothing of tests.
+
+Started as ``python -I -S child.py CONFIG`` (CONFIG is JSON: extra import
+paths and rlimits). It keeps the pipes it was given for the protocol, points
+file descriptors 0-2 at ``/dev/null`` so that learner code can neither read
+the protocol nor write into it, sets its rlimits, imports numpy, says
+``{"ready": true}`` and then answers JSON lines from the parent:
+
+- ``{"op": "cell", "number": n, "source": "..."}`` runs one code cell in the
+  notebook's namespace and answers ``{"done": n, "error": null | {...}}``;
+- ``{"op": "call", "name": "f", "args": [...], "kwargs": {...}}`` answers
+  ``{"ok": value}`` or ``{"error": {"kind", "exc_type", "message"}}``, with
+  ``"output"``: the first 2000 characters the call printed, if it printed;
+- end of input ends the child.
+
+Every reply echoes the request's ``"id"``, so that the parent can drop a stale
+reply (from a process the learner forked, say) instead of mistaking it for
+the answer to the next request.
+
+Everything here can be tampered with by the learner's code once it runs; the
+parent trusts nothing it receives beyond the strict decoding in ``wire``.
+"""
+
+import builtins
+import io
+import json
+import os
+import sys
+import types
+
+
+def _limit(resource, name, value):
+    try:
+        resource.setrlimit(getattr(resource, name), (value, value))
+    except (ValueError, OSError, AttributeError):
+        pass  # not every platform has every limit (macOS has no RLIMIT_AS to speak of)
+
+
+def _set_limits(limits):
+    import resource
+
+    if limits.get("cpu"):
+        try:
+            resource.setrlimit(resource.RLIMIT_CPU, (limits["cpu"], limits["cpu"] + 5))
+        except (ValueError, OSError):
+            pass
+    for key, name in (
+        ("memory", "RLIMIT_AS"),
+        ("fsize", "RLIMIT_FSIZE"),
+        ("nofile", "RLIMIT_NOFILE"),
+        ("nproc", "RLIMIT_NPROC"),
+    ):
+        if limits.get(key):
+            _limit(resource, name, limits[key])
+    _limit(resource, "RLIMIT_CORE", 0)
+
+
+class _Capped(io.TextIOBase):
+    """Learner output: the first ``limit`` characters of each request are kept, the rest
+    only counted, so that a flood costs the learner's time and nothing else."""
+
+    limit = 2000
+
+    def __init__(self):
+        self.parts = []
+        self.kept = 0
+        self.dropped = 0
+
+    def writable(self):
+        return True
+
+    def write(self, text):
+        text = str(text)
+        room = self.limit - self.kept
+        if room > 0:
+            self.parts.append(text[:room])
+            self.kept += min(room, len(text))
+        self.dropped += max(0, len(text) - max(room, 0))
+        return len(text)
+
+    def take(self):
+        text = "".join(self.parts)
+        if self.dropped:
+            text += f"\n… ({self.dropped} more characters)"
+        self.parts, self.kept, self.dropped = [], 0, 0
+        return text
+
+
+class _Shell:
+    """What ``get_ipython()`` returns here: magics and shell escapes do nothing."""
+
+    def __getattr__(self, name):
+        return lambda *args, **kwargs: None
+
+
+def _stand_in_grader():
+    module = types.ModuleType("grader", "A stand-in: the grader's check() does nothing here.")
+    module.check = lambda *args, **kwargs: None
+    return module
+
+
+class _Blocked:
+    """A tripwire, not the wall: under bubblewrap these packages are not there at all."""
+
+    names = ("graphics", "grader", "solutions")
+
+    def find_spec(self, name, path=None, target=None):
+        if name.split(".")[0] in self.names and name != "grader":
+            raise ModuleNotFoundError(f"No module named {name!r}", name=name)
+        return None
+
+
+def _refuse_exit(*args, **kwargs):
+    raise SystemExit("os._exit is not available while grading")
+
+
+def _guard_kill(real_kill, real_killpg):
+    """Another tripwire, for the fallback without bubblewrap: no signals beyond the
+    child's own process group (``kill(-1, ...)`` would reach every process the
+    child's uid may signal)."""
+
+    def kill(pid, sig):
+        if pid < 0 and -pid != os.getpgrp() or pid == -1:
+            raise PermissionError(1, "Operation not permitted while grading")
+        return real_kill(pid, sig)
+
+    def killpg(pgid, sig):
+        if pgid != os.getpgrp():
+            raise PermissionError(1, "Operation not permitted while grading")
+        return real_killpg(pgid, sig)
+
+    return kill, killpg
+
+
+class Child:
+    def __init__(self, protocol_in, protocol_out, wire, output):
+        self.output = output
+        self.protocol_in = protocol_in
+        self.protocol_out = protocol_out
+        self.wire = wire
+        self.namespace = {"__name__": "__main__", "__builtins__": builtins, "get_ipython": _Shell}
+
+    def send(self, message):
+        data = (json.dumps(message, separators=(",", ":")) + "\n").encode("utf-8")
+        view = memoryview(data)
+        while view:
+            written = os.write(self.protocol_out, view)
+            view = view[written:]
+
+    @staticmethod
+    def error(kind, message, exc_type=None):
+        return {"error": {"kind": kind, "exc_type": exc_type, "message": message[:2000]}}
+
+    memory_limit = 0
+
+    @classmethod
+    def describe(cls, exc, name=None):
+        kind = type(exc).__name__
+        try:
+            text = str(exc)
+        except BaseException:
+            text = "(its message could not be shown)"
+        if isinstance(exc, MemoryError):
+            limit = f" (limit {cls.memory_limit >> 20} MiB)" if cls.memory_limit else ""
+            text = f"ran out of memory{limit}" + (f": {text}" if text else "")
+        return f"{name} raised {kind}: {text}" if name else f"{kind}: {text}"
+
+    def run_cell(self, number, source):
+        filename = f"<cell {number}>"
+        try:
+            code = compile(source, filename, "exec")
+            exec(code, self.namespace)
+        except BaseException as exc:  # SystemExit and KeyboardInterrupt too: a cell may not stop us
+            line = getattr(exc, "lineno", None) if isinstance(exc, SyntaxError) else None
+            tb = exc.__traceback__
+            while tb is not None:
+                if tb.tb_frame.f_code.co_filename == filename:
+                    line = tb.tb_lineno
+                tb = tb.tb_next
+            return {
+                "done": number,
+                "error": {
+                    "exc_type": type(exc).__name__,
+                    "message": self.describe(exc)[:500],
+                    "line": line,
+                },
+            }
+        return {"done": number, "error": None}
+
+    def call(self, name, args, kwargs):
+        function = self.namespace.get(name)
+        if function is None:
+            return self.error("missing", f"the notebook defines no function {name}")
+        if not callable(function):
+            return self.error(
+                "missing", f"{name} is a {self.wire.describe(function)}, not a function"
+            )
+        try:
+            args, kwargs = self.wire.decode(args), self.wire.decode(kwargs)
+        except Exception as exc:
+            return self.error("crashed", f"the arguments could not be decoded: {exc}")
+        try:
+            value = function(*args, **kwargs)
+        except BaseException as exc:
+            return self.error("raised", self.describe(exc, name), type(exc).__name__)
+        try:
+            return {"ok": self.wire.encode(value)}
+        except self.wire.UnsupportedValue as exc:
+            return self.error(
+                "unsupported",
+                f"{name} returned {exc}: only numbers, strings, lists, tuples, dicts "
+                "and numeric numpy arrays can be graded",
+            )
+        except BaseException as exc:
+            return self.error(
+                "unsupported", f"{name}'s answer could not be sent: {self.describe(exc)}"
+            )
+
+    def serve(self):
+        self.send({"ready": True})
+        while True:
+            line = self.protocol_in.readline()
+            if not line:
+                return
+            try:
+                message = json.loads(line)
+                op = message["op"]
+            except (ValueError, KeyError, TypeError):
+                self.send(self.error("crashed", "the child received a malformed message"))
+                continue
+            self.output.take()
+            if op == "cell":
+                reply = self.run_cell(message["number"], message["source"])
+            elif op == "call":
+                reply = self.call(
+                    message["name"], message.get("args", []), message.get("kwargs", {})
+                )
+            else:
+                return
+            reply["id"] = message.get("id")
+            printed = self.output.take()
+            if printed and op == "call":
+                reply["output"] = printed
+            try:
+                self.send(reply)
+            except (TypeError, ValueError):
+                self.send(self.error("unsupported", "the answer could not be sent"))
+
+
+def main(argv):
+    config = json.loads(argv[1]) if len(argv) > 1 else {}
+    # The protocol keeps private copies of the pipes; 0, 1 and 2 become /dev/null.
+    protocol_in = os.fdopen(os.dup(0), "rb")
+    protocol_out = os.dup(1)
+    null = os.open(os.devnull, os.O_RDWR)
+    for fd in (0, 1, 2):
+        os.dup2(null, fd)
+    os.close(null)
+    sys.stdin = io.StringIO("")
+    output = _Capped()
+    sys.stdout = sys.stderr = output
+    _set_limits(config.get("limits", {}))
+    here = os.path.dirname(os.path.abspath(__file__))
+    sys.path[:0] = [here] + [p for p in config.get("paths", []) if p not in sys.path]
+    import wire  # numpy comes with it, inside the limits
+
+    sys.path.remove(here)
+    sys.modules["grader"] = _stand_in_grader()
+    sys.meta_path.insert(0, _Blocked())
+    os._exit = _refuse_exit
+    os.kill, os.killpg = _guard_kill(os.kill, os.killpg)
+    if config.get("cwd"):
+        os.chdir(config["cwd"])
+    Child.memory_limit = config.get("limits", {}).get("memory") or 0
+    Child(protocol_in, protocol_out, wire, output).serve()
+
+
+if __name__ == "__main__":
+    main(sys.argv)

@@ -1,0 +1,168 @@
+"""Reading a learner's notebook: which suite grades it, and its code cells as source.
+
+Cells tagged ``demo`` or ``check`` are left out (the child has no
+``graphics`` and no ``grader``). IPython syntax is turned into plain Python
+by IPython's own transformer: a line magic becomes a call of
+``get_ipython()``, which in the child is a stand-in that does nothing, so
+the rest of the cell still runs; each such line is reported as a warning.
+Cell magics whose body is Python (``%%time``, ``%%timeit``, ``%%capture``)
+keep their body; any other cell magic (``%%bash``, ``%%writefile``, ...)
+skips its cell, with a warning.
+"""
+
+from __future__ import annotations
+
+import json
+import re
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+SKIP_TAGS = ("demo", "check")
+PYTHON_CELL_MAGICS = ("time", "timeit", "capture", "prun")
+_COPY_SUFFIX = r"(?:-Copy\d*| ?\(\d+\))?"
+
+
+class NotebookError(ValueError):
+    """A file that cannot be graded as a notebook."""
+
+
+@dataclass
+class Cell:
+    """One code cell to run: ``number`` is its 1-based position among all cells."""
+
+    number: int
+    source: str
+
+
+@dataclass
+class Notebook:
+    path: Path
+    notebook: str | None
+    cells: list[Cell] = field(default_factory=list)
+    warnings: list[str] = field(default_factory=list)
+    from_file_name: bool = False
+
+
+def read(path: str | Path) -> dict[str, Any]:
+    """The notebook at ``path`` as a v4 notebook dict; :class:`NotebookError` otherwise.
+
+    Version 4 files are parsed as plain JSON: importing ``nbformat`` (and its JSON
+    schema machinery) costs about a second per process, more than grading a
+    notebook. Older versions are converted with ``nbformat``.
+    """
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise NotebookError(f"{path.name} cannot be read: {exc}") from None
+    try:
+        node = json.loads(text)
+    except ValueError as exc:
+        raise NotebookError(f"{path.name} is not a Jupyter notebook (not JSON: {exc})") from None
+    if not isinstance(node, dict):
+        raise NotebookError(f"{path.name} is not a Jupyter notebook (not a JSON object)")
+    major = node.get("nbformat")
+    if major == 4 and isinstance(node.get("cells"), list):
+        return node
+    if isinstance(major, int) and 1 <= major < 4:
+        import nbformat
+
+        try:
+            return dict(nbformat.reads(text, as_version=4))
+        except Exception as exc:  # nbformat raises several unrelated types for broken files
+            raise NotebookError(f"{path.name} is not a Jupyter notebook ({exc})") from None
+    raise NotebookError(f"{path.name} is not a Jupyter notebook (no nbformat 4 cells)")
+
+
+def identify(
+    path: str | Path, node: Any, known: list[str] | tuple[str, ...]
+) -> tuple[str | None, bool]:
+    """Which known notebook this file is, and whether its file name said so.
+
+    The file name ``NN_name.ipynb`` (also with Jupyter's ``-Copy1`` or `` (1)``
+    suffixes) wins; else the metadata ``{"grader": {"notebook": "NN_name"}}``;
+    else a file name containing exactly one known name (``alice_01_x.ipynb``).
+    """
+    stem = Path(path).stem
+    for name in known:
+        if re.fullmatch(re.escape(name) + _COPY_SUFFIX, stem):
+            return name, True
+    meta = (
+        node.get("metadata", {}).get("grader", {}) if isinstance(node.get("metadata"), dict) else {}
+    )
+    if isinstance(meta, dict) and meta.get("notebook") in known:
+        return meta["notebook"], False
+    inside = [name for name in known if name in stem]
+    if len(inside) == 1:
+        return inside[0], False
+    return None, False
+
+
+def _tags(cell: Any) -> list[str]:
+    metadata = cell.get("metadata")
+    tags = metadata.get("tags", []) if isinstance(metadata, dict) else []
+    return [t for t in tags if isinstance(t, str)] if isinstance(tags, list) else []
+
+
+def _transform(number: int, source: str, warnings: list[str]) -> str | None:
+    """Plain Python for one cell's source, or None to skip the cell."""
+    from IPython.core.inputtransformer2 import TransformerManager
+
+    first = source.lstrip().split("\n", 1)
+    if first[0].startswith("%%"):
+        magic = first[0][2:].split(None, 1)[0] if first[0][2:].strip() else ""
+        if magic in PYTHON_CELL_MAGICS:
+            warnings.append(f"cell {number}: cell magic %%{magic} ignored; its code was run")
+            source = first[1] if len(first) > 1 else ""
+        else:
+            warnings.append(f"cell {number}: cell magic %%{magic} is not Python; cell skipped")
+            return None
+    manager = TransformerManager()
+    try:
+        code = manager.transform_cell(source)
+    except Exception:  # let the child report the syntax error with its line
+        return source
+    if code.rstrip("\n") == source.rstrip("\n"):
+        return source
+    if "get_ipython()" in code:
+        for line in source.splitlines():
+            stripped = line.strip()
+            try:
+                changed = manager.transform_cell(stripped + "\n") != stripped + "\n"
+            except Exception:
+                changed = False
+            if stripped and changed and not stripped.startswith("#"):
+                warnings.append(
+                    f"cell {number}: IPython syntax `{stripped[:80]}` is not run by the grader"
+                )
+    return code
+
+
+def code_cells(node: Any) -> tuple[list[Cell], list[str]]:
+    """The code cells to send to the child, in order, and warnings about them."""
+    cells: list[Cell] = []
+    warnings: list[str] = []
+    for number, cell in enumerate(node.get("cells", []), start=1):
+        if not isinstance(cell, dict) or cell.get("cell_type") != "code":
+            continue
+        if any(tag in SKIP_TAGS for tag in _tags(cell)):
+            continue
+        source = cell.get("source", "")
+        if isinstance(source, list):
+            source = "".join(s for s in source if isinstance(s, str))
+        if not isinstance(source, str) or not source.strip():
+            continue
+        code = _transform(number, source, warnings)
+        if code is not None and code.strip():
+            cells.append(Cell(number, code))
+    return cells, warnings
+
+
+def load(path: str | Path, known: list[str] | tuple[str, ...]) -> Notebook:
+    """Read, identify and extract one notebook; :class:`NotebookError` when it cannot be."""
+    path = Path(path)
+    node = read(path)
+    name, from_file_name = identify(path, node, known)
+    cells, warnings = code_cells(node)
+    return Notebook(path, name, cells, warnings, from_file_name)

@@ -1,0 +1,397 @@
+"""Notebook 06, colour: the questions and their cases.
+
+Graded (points): ``intensity_levels`` (1), ``gamma_encode`` (1),
+``gamma_decode`` (1), ``rgb_to_hsv`` (3), ``hsv_to_rgb`` (3), ``lerp_hsv``
+(2), ``to_gray`` (1), ``quantize`` (1), ``nearest_palette`` (2), ``to_uint8``
+(1), ``pack_rgba`` (1), ``alpha_over`` (2), ``bayer_matrix`` (2),
+``dither_ordered`` (2), ``dither_floyd_steinberg`` (3), ``halftone`` (2).
+Not graded: ``median_cut`` (its palette depends on tie and ordering
+conventions a learner's valid version need not share), ``apply_palette``,
+``from_uint8``, ``unpack_rgba`` (one-line inverses).
+
+- Colours, intensities and HSV within ``COLOR_ATOL`` = 1e-6 (h in degrees,
+  so 1e-6 of a degree); greys have h = 0 and s = 0. ``lerp_hsv`` cases avoid
+  the two conventions the contract leaves open (exactly opposite hues, grey
+  endpoints).
+- Integer answers exactly: ``nearest_palette`` (int indices), ``to_uint8``
+  (uint8), ``pack_rgba`` (uint32 0xRRGGBBAA), ``bayer_matrix`` (int).
+- Dithered images are pictures (an :class:`~grader.compare.ImageMismatch`
+  shows them): ``dither_ordered`` and ``dither_floyd_steinberg`` must equal
+  the reference pixel for pixel (random inputs never sit on a threshold).
+  ``halftone`` is graded by what it promises, not by the reference's dot
+  order: a 0/1 image of ``cell`` × ``cell`` blocks, each holding
+  ``floor(g·cell² + 0.5)`` white dots for its pixel's grey g.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from grader.compare import (
+    ImageMismatch,
+    Mismatch,
+    assert_close,
+    assert_equal_int,
+    assert_image_close,
+)
+from grader.plugin import public, question
+from grader.questions import COLOR_ATOL
+from graphics import color as ref
+
+NOTEBOOK = "06_color"
+REFERENCE_MODULES = ("graphics.color",)
+
+
+def _rng(seed: int) -> np.random.Generator:
+    return np.random.default_rng(6000 + seed)
+
+
+def _close(got, expected):
+    assert_close(got, expected, atol=COLOR_ATOL)
+
+
+# --- Achromatic light --------------------------------------------------------------------
+
+
+@question("intensity_levels", points=1)
+@pytest.mark.parametrize(
+    "n, i0",
+    [
+        pytest.param(3, 0.25, marks=public, id="3 from 0.25"),
+        pytest.param(2, 0.5, id="two"),
+        pytest.param(256, 0.01, id="256 from 0.01"),
+        pytest.param(5, 1.0, id="all ones"),
+    ],
+)
+def test_intensity_levels(submission, n, i0):
+    _close(submission.intensity_levels(n, i0), ref.intensity_levels(n, i0))
+
+
+@question("gamma_encode", points=1)
+@pytest.mark.parametrize(
+    "values, gamma",
+    [
+        pytest.param(np.array([0.0, 0.25, 1.0]), 2.0, marks=public, id="gamma 2"),
+        pytest.param(_rng(0).uniform(0, 1, (4, 5)), 2.2, id="image, 2.2"),
+        pytest.param(_rng(1).uniform(0, 1, (3, 3, 3)), 1.8, id="rgb, 1.8"),
+    ],
+)
+def test_gamma_encode(submission, values, gamma):
+    _close(submission.gamma_encode(values, gamma), ref.gamma_encode(values, gamma))
+
+
+@question("gamma_encode", points=1)
+def test_gamma_encode_default(submission):
+    values = _rng(2).uniform(0, 1, 7)
+    _close(submission.gamma_encode(values), ref.gamma_encode(values))
+
+
+@question("gamma_decode", points=1)
+@pytest.mark.parametrize(
+    "values, gamma",
+    [
+        pytest.param(np.array([0.0, 0.5, 1.0]), 2.0, marks=public, id="gamma 2"),
+        pytest.param(_rng(3).uniform(0, 1, (4, 5)), 2.2, id="image, 2.2"),
+        pytest.param(_rng(4).uniform(0, 1, 6), 2.6, id="2.6"),
+    ],
+)
+def test_gamma_decode(submission, values, gamma):
+    _close(submission.gamma_decode(values, gamma), ref.gamma_decode(values, gamma))
+
+
+# --- HSV ---------------------------------------------------------------------------------
+
+PRIMARIES = np.array(
+    [
+        [1.0, 0.0, 0.0],
+        [0.0, 1.0, 0.0],
+        [0.0, 0.0, 1.0],
+        [1.0, 1.0, 0.0],
+        [0.0, 1.0, 1.0],
+        [1.0, 0.0, 1.0],
+    ]
+)
+GREYS = np.array([[0.0, 0.0, 0.0], [0.3, 0.3, 0.3], [1.0, 1.0, 1.0]])
+
+
+def _colours(seed: int, n: int) -> np.ndarray:
+    """Random saturated-enough colours (no greys, whose hue is a convention)."""
+    rgb = _rng(seed).uniform(0, 1, (n, 3))
+    return rgb[np.ptp(rgb, axis=1) > 0.05]
+
+
+@question("rgb_to_hsv", points=3)
+@pytest.mark.parametrize(
+    "rgb",
+    [
+        public(np.array([[1.0, 0.0, 0.0], [0.0, 0.5, 0.5], [0.3, 0.3, 0.3]]), id="red, teal, grey"),
+        pytest.param(PRIMARIES, id="primaries and secondaries"),
+        pytest.param(GREYS, id="greys"),
+        pytest.param(np.array([0.2, 0.4, 0.9]), id="one colour"),
+        pytest.param(np.array([[1.0, 0.0, 0.01], [0.9, 0.1, 0.5]]), id="hue near 360"),
+        pytest.param(_colours(5, 30), id="random"),
+        pytest.param(_colours(6, 40)[:20].reshape(4, 5, 3), id="image"),
+    ],
+)
+def test_rgb_to_hsv(submission, rgb):
+    _close(submission.rgb_to_hsv(rgb), ref.rgb_to_hsv(rgb))
+
+
+@question("hsv_to_rgb", points=3)
+@pytest.mark.parametrize(
+    "hsv",
+    [
+        public(np.array([[0.0, 1.0, 1.0], [180.0, 1.0, 0.5], [300.0, 0.5, 1.0]]), id="three hues"),
+        pytest.param(
+            np.array([[h, 1.0, 1.0] for h in range(0, 360, 60)], dtype=float), id="sector starts"
+        ),
+        pytest.param(np.array([[30.0, 0.0, 0.7], [200.0, 0.0, 0.0]]), id="no saturation"),
+        pytest.param(np.array([359.5, 0.8, 0.6]), id="one colour"),
+        pytest.param(
+            np.column_stack([_rng(7).uniform(0, 360, 30), _rng(8).uniform(0, 1, (30, 2))]),
+            id="random",
+        ),
+    ],
+)
+def test_hsv_to_rgb(submission, hsv):
+    _close(submission.hsv_to_rgb(hsv), ref.hsv_to_rgb(hsv))
+
+
+@question("lerp_hsv", points=2)
+@pytest.mark.parametrize(
+    "c0, c1, t",
+    [
+        pytest.param(
+            np.array([1.0, 0.0, 0.0]),
+            np.array([0.0, 0.0, 1.0]),
+            np.array([0.0, 0.5, 1.0]),
+            marks=public,
+            id="red to blue",
+        ),
+        pytest.param(np.array([1.0, 0.0, 0.0]), np.array([0.0, 0.0, 1.0]), 0.25, id="scalar t"),
+        pytest.param(
+            np.array([1.0, 0.0, 0.1]),
+            np.array([1.0, 0.2, 0.0]),
+            np.array([0.3, 0.6]),
+            id="across 0 degrees",
+        ),
+        pytest.param(
+            np.array([0.2, 0.8, 0.3]),
+            np.array([0.1, 0.3, 0.9]),
+            np.linspace(0, 1, 5),
+            id="green to blue",
+        ),
+        pytest.param(
+            _colours(9, 12)[:8], _colours(10, 12)[:8], _rng(11).uniform(0, 1, 8), id="random rows"
+        ),
+    ],
+)
+def test_lerp_hsv(submission, c0, c1, t):
+    _close(submission.lerp_hsv(c0, c1, t), ref.lerp_hsv(c0, c1, t))
+
+
+# --- Few colours ------------------------------------------------------------------------
+
+
+@question("to_gray", points=1)
+@pytest.mark.parametrize(
+    "rgb",
+    [
+        public(
+            np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [1.0, 1.0, 1.0]]), id="red, green, white"
+        ),
+        pytest.param(np.array([0.0, 0.0, 1.0]), id="blue"),
+        pytest.param(_rng(12).uniform(0, 1, (4, 6, 3)), id="image"),
+    ],
+)
+def test_to_gray(submission, rgb):
+    _close(submission.to_gray(rgb), ref.to_gray(rgb))
+
+
+@question("quantize", points=1)
+@pytest.mark.parametrize(
+    "image, levels",
+    [
+        pytest.param(np.array([0.1, 0.2, 0.6, 0.9]), 3, marks=public, id="3 levels"),
+        pytest.param(_rng(13).uniform(0, 1, (5, 5)), 2, id="two levels"),
+        pytest.param(_rng(14).uniform(0, 1, (4, 4, 3)), 5, id="rgb, 5 levels"),
+        pytest.param(_rng(15).uniform(0, 1, 20), 256, id="256 levels"),
+    ],
+)
+def test_quantize(submission, image, levels):
+    _close(submission.quantize(image, levels), ref.quantize(image, levels))
+
+
+PALETTE = np.array([[0.0, 0.0, 0.0], [1.0, 1.0, 1.0], [1.0, 0.0, 0.0], [0.0, 0.4, 0.9]])
+
+
+@question("nearest_palette", points=2)
+@pytest.mark.parametrize(
+    "image, palette",
+    [
+        pytest.param(
+            np.array([[0.9, 0.1, 0.2], [0.7, 0.8, 0.6], [0.1, 0.2, 0.1]]),
+            PALETTE[:3],
+            marks=public,
+            id="three colours",
+        ),
+        pytest.param(_rng(16).uniform(0, 1, (5, 4, 3)), PALETTE, id="image"),
+        pytest.param(
+            _rng(17).uniform(0, 1, (50, 3)), _rng(18).uniform(0, 1, (16, 3)), id="random palette"
+        ),
+    ],
+)
+def test_nearest_palette(submission, image, palette):
+    assert_equal_int(
+        submission.nearest_palette(image, palette), ref.nearest_palette(image, palette)
+    )
+
+
+@question("to_uint8", points=1)
+@pytest.mark.parametrize(
+    "rgb",
+    [
+        public(np.array([0.0, 0.5, 1.0]), id="0, 0.5, 1"),
+        pytest.param(_rng(19).uniform(0, 1, (4, 4, 3)), id="image"),
+        pytest.param(np.array([0.1 / 255, 254.6 / 255, 1.4 / 255]), id="rounding"),
+    ],
+)
+def test_to_uint8(submission, rgb):
+    got, expected = submission.to_uint8(rgb), ref.to_uint8(rgb)
+    assert_equal_int(got, expected)
+    if got.dtype != np.uint8:
+        raise Mismatch(f"expected dtype uint8, got {got.dtype}", expected=expected, got=got)
+
+
+@question("pack_rgba", points=1)
+@pytest.mark.parametrize(
+    "rgba",
+    [
+        public(np.array([1.0, 0.5, 0.0, 1.0]), id="orange"),
+        pytest.param(np.array([[0.0, 0.0, 0.0, 0.0], [0.2, 0.4, 0.6, 0.8]]), id="two"),
+        pytest.param(_rng(20).uniform(0, 1, (3, 5, 4)), id="image"),
+    ],
+)
+def test_pack_rgba(submission, rgba):
+    assert_equal_int(submission.pack_rgba(rgba), ref.pack_rgba(rgba))
+
+
+@question("alpha_over", points=2)
+@pytest.mark.parametrize(
+    "src, dst",
+    [
+        pytest.param(
+            np.array([1.0, 0.0, 0.0, 0.5]),
+            np.array([0.0, 0.0, 1.0, 1.0]),
+            marks=public,
+            id="half over opaque",
+        ),
+        pytest.param(
+            np.array([0.2, 0.9, 0.1, 1.0]), np.array([0.0, 0.0, 1.0, 0.3]), id="opaque source"
+        ),
+        pytest.param(
+            np.array([0.2, 0.9, 0.1, 0.4]), np.array([0.7, 0.1, 0.5, 0.6]), id="both translucent"
+        ),
+        pytest.param(
+            np.array([0.2, 0.9, 0.1, 0.0]), np.array([0.7, 0.1, 0.5, 0.0]), id="both transparent"
+        ),
+        pytest.param(
+            _rng(21).uniform(0, 1, (4, 4, 4)), _rng(22).uniform(0, 1, (4, 4, 4)), id="random images"
+        ),
+    ],
+)
+def test_alpha_over(submission, src, dst):
+    _close(submission.alpha_over(src, dst), ref.alpha_over(src, dst))
+
+
+# --- Dithering and halftones --------------------------------------------------------------
+
+
+@question("bayer_matrix", points=2)
+@pytest.mark.parametrize("n", [public(2, id="2"), public(4, id="4"), 1, 8])
+def test_bayer_matrix(submission, n):
+    assert_equal_int(submission.bayer_matrix(n), ref.bayer_matrix(n), shape=(n, n))
+
+
+def _ramp(height: int, width: int) -> np.ndarray:
+    return np.tile(np.linspace(0.0, 1.0, width), (height, 1))
+
+
+def _picture(got, expected):
+    assert_image_close(got, expected, atol=1e-9)
+
+
+@question("dither_ordered", points=2)
+@pytest.mark.parametrize(
+    "gray, levels, n",
+    [
+        pytest.param(np.full((2, 4), 0.5), 2, 4, marks=public, id="half grey"),
+        pytest.param(np.full((4, 4), 5 / 16), 2, 4, id="5 of 16"),
+        pytest.param(_ramp(8, 32), 2, 4, id="ramp"),
+        pytest.param(_rng(23).uniform(0, 1, (12, 10)), 2, 8, id="random, 8x8"),
+        pytest.param(_rng(24).uniform(0, 1, (9, 7)), 4, 2, id="random, 4 levels"),
+    ],
+)
+def test_dither_ordered(submission, gray, levels, n):
+    _picture(submission.dither_ordered(gray, levels, n), ref.dither_ordered(gray, levels, n))
+
+
+@question("dither_floyd_steinberg", points=3)
+@pytest.mark.parametrize(
+    "gray, levels",
+    [
+        pytest.param(np.full((2, 4), 0.5), 2, marks=public, id="half grey"),
+        pytest.param(_ramp(6, 24) * 0.98 + 0.01, 2, id="ramp"),
+        pytest.param(_rng(25).uniform(0, 1, (10, 12)), 2, id="random"),
+        pytest.param(_rng(26).uniform(0, 1, (8, 9)), 3, id="random, 3 levels"),
+        pytest.param(np.full((1, 7), 0.3), 2, id="one row"),
+    ],
+)
+def test_dither_floyd_steinberg(submission, gray, levels):
+    _picture(
+        submission.dither_floyd_steinberg(gray, levels), ref.dither_floyd_steinberg(gray, levels)
+    )
+
+
+def _halftone_counts(image: np.ndarray, cell: int) -> np.ndarray:
+    h, w = image.shape[0] // cell, image.shape[1] // cell
+    return image.reshape(h, cell, w, cell).sum(axis=(1, 3))
+
+
+def assert_halftone(got, expected, gray, cell):
+    """A 0/1 image with the right number of white dots in each cell (any dot order)."""
+    # Type, float dtype, shape and finiteness only; the values are checked below.
+    assert_image_close(got, expected, atol=np.inf)
+    values = np.unique(got)
+    if not np.all(np.isin(values, [0.0, 1.0])):
+        raise ImageMismatch(
+            f"expected only 0.0 and 1.0, got also {values[~np.isin(values, [0.0, 1.0])][0]:g}",
+            expected=expected,
+            got=got,
+        )
+    want = _halftone_counts(expected, cell)
+    have = _halftone_counts(got, cell)
+    wrong = np.argwhere(want != have)
+    if len(wrong):
+        y, x = (int(v) for v in wrong[0])
+        raise ImageMismatch(
+            f"cell [y, x] = [{y}, {x}] (grey {gray[y, x]:.4g}): expected {int(want[y, x])} "
+            f"white dots, got {int(have[y, x])} ({len(wrong)} of {want.size} cells wrong)",
+            expected=expected,
+            got=got,
+        )
+
+
+@question("halftone", points=2)
+@pytest.mark.parametrize(
+    "gray, cell",
+    [
+        pytest.param(np.array([[0.0, 1.0 / 9.0, 5.0 / 9.0]]), 3, marks=public, id="three greys"),
+        pytest.param(np.array([[1.0, 0.5], [0.25, 0.75]]), 2, id="2x2 cells"),
+        pytest.param(_rng(27).uniform(0, 1, (5, 6)), 3, id="random"),
+        pytest.param(_rng(28).uniform(0, 1, (4, 3)), 4, id="random, 4x4 cells"),
+    ],
+)
+def test_halftone(submission, gray, cell):
+    assert_halftone(submission.halftone(gray, cell), ref.halftone(gray, cell), gray, cell)

@@ -1,0 +1,318 @@
+"""Notebook 09, textures: the questions and their cases.
+
+Graded (points): ``cylindrical_uv`` (2), ``spherical_uv`` (2),
+``sample_nearest`` (3), ``sample_bilinear`` (3), ``mipmaps`` (2),
+``mip_level`` (2), ``sample_trilinear`` (2), ``bump_normals`` (2),
+``displace`` (1), ``sphere_map_uv`` (2), ``billboard`` (2),
+``apply_light_map`` (1).
+
+Everything is compared with :mod:`graphics.textures` within ``ATOL`` = 1e-9
+(texture values and coordinates come from a few arithmetic steps);
+``mipmaps`` is a list of float arrays, level by level. The conventions are
+the module's: (u, v) = (0, 0) at the texture's bottom-left, texel centres at
+half-integers of ``u·W`` and ``(1 − v)·H``, wrap ``"repeat"`` or
+``"clamp"``. Random texture coordinates never fall exactly on a texel
+border, so the nearest-texel tie rule is not graded. ``billboard`` must
+raise ``ValueError`` when ``up`` is parallel to the view direction (one case
+of five).
+"""
+
+from __future__ import annotations
+
+import functools
+
+import numpy as np
+import pytest
+
+from grader.compare import assert_close, assert_list, assert_raises, assert_scalar_close
+from grader.plugin import public, question
+from grader.questions import ATOL
+from graphics import textures as ref
+
+NOTEBOOK = "09_textures"
+REFERENCE_MODULES = ("graphics.textures",)
+
+
+def _rng(seed: int) -> np.random.Generator:
+    return np.random.default_rng(9000 + seed)
+
+
+def _close(got, expected):
+    if np.ndim(expected) == 0:
+        assert_scalar_close(got, float(expected), atol=ATOL)
+    else:
+        assert_close(got, expected, atol=ATOL)
+
+
+def _cylinder_points(seed: int, n: int) -> np.ndarray:
+    rng = _rng(seed)
+    theta = rng.uniform(0, 2 * np.pi, n)
+    r = rng.uniform(0.5, 2.0, n)
+    return np.column_stack([r * np.cos(theta), r * np.sin(theta), rng.uniform(-0.5, 3.5, n)])
+
+
+@question("cylindrical_uv", points=2)
+@pytest.mark.parametrize(
+    "points, height",
+    [
+        pytest.param(
+            np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 1.0], [-1.0, 0.0, 2.0]]),
+            2.0,
+            marks=public,
+            id="quarter turns",
+        ),
+        pytest.param(np.array([[0.0, -2.0, 1.0], [1.0, -1e-3, 0.5]]), 1.0, id="below the x axis"),
+        pytest.param(_cylinder_points(0, 20), 3.0, id="random"),
+    ],
+)
+def test_cylindrical_uv(submission, points, height):
+    _close(submission.cylindrical_uv(points, height), ref.cylindrical_uv(points, height))
+
+
+@question("spherical_uv", points=2)
+@pytest.mark.parametrize(
+    "points",
+    [
+        public(np.array([[1.0, 0.0, 0.0], [0.0, 2.0, 0.0], [0.0, 0.0, 3.0]]), id="axes"),
+        pytest.param(np.array([[0.0, -1.0, -1.0], [-1.0, -0.5, 0.2]]), id="southern, western"),
+        pytest.param(_rng(1).normal(size=(20, 3)) * 3, id="random"),
+    ],
+)
+def test_spherical_uv(submission, points):
+    _close(submission.spherical_uv(points), ref.spherical_uv(points))
+
+
+TEX_2x2 = np.array([[1.0, 2.0], [3.0, 4.0]])
+TEX_RGB = _rng(2).uniform(0, 1, (4, 8, 3))
+TEX_GREY = _rng(3).uniform(0, 1, (5, 3))
+UV_INSIDE = _rng(4).uniform(0, 1, (25, 2))
+UV_OUTSIDE = _rng(5).uniform(-1.5, 2.5, (25, 2))
+
+SAMPLE_CASES = [
+    pytest.param(
+        TEX_2x2,
+        np.array([[0.25, 0.25], [0.75, 0.75], [0.25, 0.75]]),
+        "repeat",
+        marks=public,
+        id="2x2 texel centres",
+    ),
+    pytest.param(
+        TEX_2x2, np.array([[0.1, 0.6], [0.4, 0.45]]), "clamp", marks=public, id="2x2 clamp"
+    ),
+    pytest.param(TEX_RGB, UV_INSIDE, "repeat", id="rgb inside"),
+    pytest.param(TEX_RGB, UV_OUTSIDE, "repeat", id="rgb repeat outside"),
+    pytest.param(TEX_RGB, UV_OUTSIDE, "clamp", id="rgb clamp outside"),
+    pytest.param(TEX_GREY, UV_OUTSIDE.reshape(5, 5, 2), "repeat", id="grey, grid of uv"),
+    pytest.param(TEX_GREY, UV_OUTSIDE[:7], "clamp", id="grey clamp"),
+]
+
+
+@question("sample_nearest", points=3)
+@pytest.mark.parametrize("texture, uv, wrap", SAMPLE_CASES)
+def test_sample_nearest(submission, texture, uv, wrap):
+    _close(submission.sample_nearest(texture, uv, wrap), ref.sample_nearest(texture, uv, wrap))
+
+
+@question("sample_bilinear", points=3)
+@pytest.mark.parametrize("texture, uv, wrap", SAMPLE_CASES)
+def test_sample_bilinear(submission, texture, uv, wrap):
+    _close(submission.sample_bilinear(texture, uv, wrap), ref.sample_bilinear(texture, uv, wrap))
+
+
+@question("mipmaps", points=2)
+@pytest.mark.parametrize(
+    "texture",
+    [
+        public(np.arange(16.0).reshape(4, 4), id="4x4"),
+        pytest.param(_rng(6).uniform(0, 1, (8, 8, 3)), id="rgb 8x8"),
+        pytest.param(_rng(7).uniform(0, 1, (4, 16)), id="4x16"),
+        pytest.param(np.array([[0.5]]), id="1x1"),
+    ],
+)
+def test_mipmaps(submission, texture):
+    assert_list(
+        submission.mipmaps(texture),
+        ref.mipmaps(texture),
+        functools.partial(assert_close, atol=ATOL),
+        what="level",
+    )
+
+
+@question("mip_level", points=2)
+@pytest.mark.parametrize(
+    "duv_dx, duv_dy, size",
+    [
+        pytest.param(
+            np.array([1 / 64, 0.0]),
+            np.array([0.0, 1 / 64]),
+            256,
+            marks=public,
+            id="4 texels a pixel",
+        ),
+        pytest.param(np.array([1 / 1024, 0.0]), np.array([0.0, 1 / 1024]), 256, id="magnified"),
+        pytest.param(
+            np.array([0.01, 0.02]),
+            np.array([0.03, -0.005]),
+            np.array([512, 128]),
+            id="oblique, not square",
+        ),
+        pytest.param(
+            _rng(8).normal(0, 0.02, (10, 2)),
+            _rng(9).normal(0, 0.02, (10, 2)),
+            256,
+            id="random rows",
+        ),
+        pytest.param(
+            _rng(24).normal(0, 0.005, (8, 2)),
+            _rng(25).normal(0, 0.005, (8, 2)),
+            256,
+            id="random rows, some magnified",
+        ),
+    ],
+)
+def test_mip_level(submission, duv_dx, duv_dy, size):
+    _close(submission.mip_level(duv_dx, duv_dy, size), ref.mip_level(duv_dx, duv_dy, size))
+
+
+LEVELS_RGB = ref.mipmaps(_rng(10).uniform(0, 1, (8, 8, 3)))
+
+
+@question("sample_trilinear", points=2)
+@pytest.mark.parametrize(
+    "levels, uv, lam",
+    [
+        pytest.param(
+            ref.mipmaps(np.arange(16.0).reshape(4, 4)),
+            np.array([[0.3, 0.6]]),
+            0.5,
+            marks=public,
+            id="between 0 and 1",
+        ),
+        pytest.param(LEVELS_RGB, UV_INSIDE[:10], 1.0, id="integer level"),
+        pytest.param(LEVELS_RGB, UV_OUTSIDE[:10], _rng(11).uniform(0, 3, 10), id="level per point"),
+        pytest.param(LEVELS_RGB, UV_INSIDE[:6], 1.3, id="between 1 and 2"),
+        pytest.param(LEVELS_RGB, UV_INSIDE[:5], 9.0, id="beyond the last level"),
+    ],
+)
+def test_sample_trilinear(submission, levels, uv, lam):
+    _close(submission.sample_trilinear(levels, uv, lam), ref.sample_trilinear(levels, uv, lam))
+
+
+@question("bump_normals", points=2)
+@pytest.mark.parametrize(
+    "height, strength",
+    [
+        pytest.param(np.tile(np.arange(4.0), (3, 1)), 1.0, marks=public, id="ramp to the right"),
+        pytest.param(np.tile(np.arange(3.0)[:, None], (1, 4)), 0.5, id="ramp down the rows"),
+        pytest.param(_rng(12).uniform(0, 1, (6, 7)), 2.0, id="random"),
+    ],
+)
+def test_bump_normals(submission, height, strength):
+    _close(submission.bump_normals(height, strength), ref.bump_normals(height, strength))
+
+
+@question("displace", points=1)
+@pytest.mark.parametrize(
+    "vertices, normals, heights",
+    [
+        pytest.param(
+            np.zeros((2, 3)),
+            np.array([[0.0, 0.0, 2.0], [0.0, 3.0, 0.0]]),
+            np.array([0.5, -1.0]),
+            marks=public,
+            id="long normals",
+        ),
+        pytest.param(
+            _rng(13).normal(size=(6, 3)), _rng(14).normal(size=(6, 3)), 0.25, id="one height"
+        ),
+        pytest.param(
+            _rng(15).normal(size=(6, 3)),
+            _rng(16).normal(size=(6, 3)),
+            _rng(17).uniform(-1, 1, 6),
+            id="random",
+        ),
+    ],
+)
+def test_displace(submission, vertices, normals, heights):
+    _close(
+        submission.displace(vertices, normals, heights), ref.displace(vertices, normals, heights)
+    )
+
+
+@question("sphere_map_uv", points=2)
+@pytest.mark.parametrize(
+    "directions",
+    [
+        public(np.array([[0.0, 0.0, 1.0], [1.0, 0.0, 0.0]]), id="back and side"),
+        pytest.param(np.array([0.0, 3.0, 4.0]), id="one, not unit"),
+        pytest.param(_rng(18).normal(size=(15, 3)) + [0.0, 0.0, 0.5], id="random"),
+    ],
+)
+def test_sphere_map_uv(submission, directions):
+    _close(submission.sphere_map_uv(directions), ref.sphere_map_uv(directions))
+
+
+@question("billboard", points=2)
+@pytest.mark.parametrize(
+    "position, eye, up",
+    [
+        pytest.param(
+            np.zeros(3),
+            np.array([5.0, 0.0, 0.0]),
+            np.array([0.0, 0.0, 1.0]),
+            marks=public,
+            id="viewer on x",
+        ),
+        pytest.param(
+            np.array([1.0, 2.0, 3.0]),
+            np.array([4.0, -2.0, 3.5]),
+            np.array([0.0, 0.0, 1.0]),
+            id="tilted up",
+        ),
+        pytest.param(
+            np.array([1.0, 0.0, 0.0]),
+            np.array([1.0, 0.0, 10.0]),
+            np.array([0.0, 2.0, 0.3]),
+            id="long up",
+        ),
+        pytest.param(*_rng(19).normal(size=(3, 3)) * [[3.0], [3.0], [1.0]], id="random"),
+    ],
+)
+def test_billboard(submission, position, eye, up):
+    assert_close(
+        submission.billboard(position, eye, up),
+        ref.billboard(position, eye, up),
+        shape=(4, 4),
+        atol=ATOL,
+    )
+
+
+@question("billboard", points=2)
+def test_billboard_rejects_parallel_up(submission):
+    assert_raises(
+        submission.billboard, np.zeros(3), np.array([0.0, 0.0, 5.0]), np.array([0.0, 0.0, 1.0])
+    )
+
+
+@question("apply_light_map", points=1)
+@pytest.mark.parametrize(
+    "albedo, light_map",
+    [
+        pytest.param(
+            np.full((2, 2, 3), 0.5),
+            np.array([[0.0, 1.0], [2.0, 0.5]]),
+            marks=public,
+            id="grey light",
+        ),
+        pytest.param(
+            _rng(20).uniform(0, 1, (3, 4, 3)),
+            _rng(21).uniform(0, 2, (3, 4, 3)),
+            id="coloured light",
+        ),
+        pytest.param(
+            _rng(22).uniform(0, 1, (3, 4, 3)), _rng(23).uniform(0, 1.5, (3, 4)), id="random grey"
+        ),
+    ],
+)
+def test_apply_light_map(submission, albedo, light_map):
+    _close(submission.apply_light_map(albedo, light_map), ref.apply_light_map(albedo, light_map))

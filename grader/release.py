@@ -1,0 +1,144 @@
+"""``grader release SOLUTIONS_DIR NOTEBOOKS_DIR``: instructor notebooks → learner notebooks.
+
+In every code cell, each region between a line ``### BEGIN SOLUTION`` and a
+line ``### END SOLUTION`` (nbgrader's markers) is replaced by one line
+``raise NotImplementedError("<function>: not implemented yet")`` at the
+BEGIN marker's indentation; what comes before and after (the ``def`` line, the
+docstring) stays. Markdown cells are copied as they are. Outputs and execution
+counts are cleared, cell and notebook metadata reduced to what the course
+uses, and the file written in one fixed format, so that releasing twice gives
+the same bytes.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+from pathlib import Path
+from typing import Any
+
+BEGIN = "### BEGIN SOLUTION"
+END = "### END SOLUTION"
+KEEP_CELL_METADATA = ("tags", "deletable", "editable")
+KERNELSPEC = {"display_name": "Python 3 (ipykernel)", "language": "python", "name": "python3"}
+_DEF = re.compile(r"^(\s*)(?:async\s+)?def\s+([A-Za-z_]\w*)")
+
+
+class ReleaseError(ValueError):
+    """Markers that do not pair up; the message names the file, the cell and the line."""
+
+
+def _enclosing_function(lines: list[str], indent: int) -> str | None:
+    for line in reversed(lines):
+        match = _DEF.match(line)
+        if match and len(match.group(1).expandtabs()) < indent:
+            return match.group(2)
+    return None
+
+
+def strip_solutions(source: str, where: str = "cell") -> str:
+    """The source with each solution region replaced by ``raise NotImplementedError``.
+
+    Examples
+    --------
+    >>> print(strip_solutions('''def f(x):
+    ...     "Twice x."
+    ...     ### BEGIN SOLUTION
+    ...     return 2 * x
+    ...     ### END SOLUTION'''))
+    def f(x):
+        "Twice x."
+        raise NotImplementedError("f: not implemented yet")
+    """
+    out: list[str] = []
+    begin_line: int | None = None
+    for number, line in enumerate(source.splitlines(keepends=True), start=1):
+        marker = line.strip()
+        if marker == BEGIN:
+            if begin_line is not None:
+                raise ReleaseError(
+                    f"{where}, line {number}: {BEGIN} inside the region opened on line {begin_line}"
+                )
+            begin_line = number
+            indent = line[: len(line) - len(line.lstrip())]
+            name = _enclosing_function(out, len(indent.expandtabs()))
+            message = f"{name}: not implemented yet" if name else "not implemented yet"
+            ending = "\n" if line.endswith("\n") else ""
+            out.append(f'{indent}raise NotImplementedError("{message}"){ending}')
+        elif marker == END:
+            if begin_line is None:
+                raise ReleaseError(f"{where}, line {number}: {END} without {BEGIN}")
+            begin_line = None
+            if out and not line.endswith("\n"):
+                out[-1] = out[-1].rstrip("\n")
+        elif begin_line is None:
+            out.append(line)
+    if begin_line is not None:
+        raise ReleaseError(f"{where}, line {begin_line}: {BEGIN} is never closed by {END}")
+    return "".join(out)
+
+
+def _clean_metadata(metadata: dict[str, Any]) -> dict[str, Any]:
+    kept: dict[str, Any] = {"kernelspec": dict(KERNELSPEC), "language_info": {"name": "python"}}
+    if "grader" in metadata:
+        kept["grader"] = metadata["grader"]
+    return kept
+
+
+def release_notebook(node: Any, where: str) -> Any:
+    """The learner's copy of one solution notebook (an nbformat node, changed in place)."""
+    node.metadata = _clean_metadata(dict(node.get("metadata", {})))
+    node.nbformat, node.nbformat_minor = 4, 5
+    for number, cell in enumerate(node.cells, start=1):
+        cell.metadata = {k: cell.metadata[k] for k in KEEP_CELL_METADATA if k in cell.metadata}
+        if "id" not in cell or not cell["id"]:
+            cell["id"] = f"cell-{number}"
+        if cell.cell_type == "code":
+            cell.source = strip_solutions(cell.source, f"{where}: cell {number}")
+            cell.outputs = []
+            cell.execution_count = None
+        else:
+            cell.pop("outputs", None)
+            cell.pop("execution_count", None)
+            if cell.cell_type == "markdown":
+                cell.pop("attachments", None) if not cell.get("attachments") else None
+    return node
+
+
+def release_text(path: str | os.PathLike[str]) -> str:
+    """The released notebook's file content for the solution notebook at ``path``."""
+    import nbformat
+
+    path = Path(path)
+    with open(path, encoding="utf-8") as file:
+        node = nbformat.read(file, as_version=4)
+    node = release_notebook(node, path.name)
+    return nbformat.writes(node, version=4) + "\n"
+
+
+def main(
+    solutions_dir: str | os.PathLike[str], notebooks_dir: str | os.PathLike[str]
+) -> list[Path]:
+    """Release every ``*.ipynb`` of ``solutions_dir`` into ``notebooks_dir``.
+
+    Returns the paths written (those whose content changed). Raises
+    :class:`ReleaseError` before writing anything when a notebook's markers
+    do not pair up.
+    """
+    solutions, notebooks = Path(solutions_dir), Path(notebooks_dir)
+    if not solutions.is_dir():
+        raise ReleaseError(f"solutions_dir must be a directory; got {solutions}")
+    texts = {
+        path.relative_to(solutions): release_text(path)
+        for path in sorted(solutions.rglob("*.ipynb"))
+        if ".ipynb_checkpoints" not in path.parts
+    }
+    written = []
+    for relative, text in texts.items():
+        target = notebooks / relative
+        if target.exists() and target.read_text(encoding="utf-8") == text:
+            continue
+        target.parent.mkdir(parents=True, exist_ok=True)
+        target.write_text(text, encoding="utf-8")
+        written.append(target)
+    return written

@@ -1,0 +1,1 @@
+"""Exporters: CSV, JSON, HTML and Gradescope's JSON. They read results, nothing else."""

@@ -1,0 +1,117 @@
+"""HTML feedback: a table per question (input, expected, got, pass) and pictures."""
+
+from __future__ import annotations
+
+import html
+from collections.abc import Sequence
+
+from grader.report.text import number
+from grader.results import CaseResult, QuestionResult, SubmissionResult
+
+STYLE = """
+body { font-family: system-ui, sans-serif; margin: 2em; color: #222; }
+table.grader { border-collapse: collapse; margin: 0.5em 0 1.5em; }
+table.grader th, table.grader td { border: 1px solid #ccc; padding: 4px 8px; vertical-align: top;
+  text-align: left; }
+table.grader th { background: #f3f3f3; }
+table.grader pre { margin: 0; font-size: 90%; white-space: pre; overflow-x: auto; max-width: 36em; }
+table.grader td.verdict { white-space: nowrap; }
+.grader-message { color: #cf222e; margin-top: 4px; }
+tr.pass td.verdict { color: #1a7f37; font-weight: bold; }
+tr.fail td.verdict { color: #cf222e; font-weight: bold; }
+figure.grader { display: inline-block; margin: 0 1em 0 0; text-align: center; }
+figure.grader img { image-rendering: pixelated; border: 1px solid #ccc; max-width: 256px; }
+.grader-warning { color: #9a6700; }
+.grader-error { color: #cf222e; font-weight: bold; }
+"""
+
+
+def _pre(text: str | None) -> str:
+    return "" if text is None else f"<pre>{html.escape(text)}</pre>"
+
+
+def _pictures(case: CaseResult) -> str:
+    if not case.images:
+        return ""
+    labels = {"got": "yours", "expected": "reference", "difference": "difference"}
+    figures = [
+        f'<figure class="grader"><img src="{case.images[key]}" alt="{label}">'
+        f"<figcaption>{label}</figcaption></figure>"
+        for key, label in labels.items()
+        if key in case.images
+    ]
+    return "<div>" + "".join(figures) + "</div>"
+
+
+def question_table(result: QuestionResult, *, heading: bool = True) -> str:
+    """One question as an HTML table: case, input, expected, got, pass."""
+    rows = []
+    for case in result.cases:
+        verdict = "✓ pass" if case.passed else "✗ fail"
+        got = _pre(case.got)
+        if not case.passed:
+            got += f'<div class="grader-message">{html.escape(case.message)}</div>'
+            got += _pictures(case)
+            if case.output:
+                got += f"<details><summary>printed</summary>{_pre(case.output)}</details>"
+        elif case.images:
+            got += _pictures(case)
+        expected = (
+            _pre(case.expected)
+            if case.expected is not None
+            else ("" if not case.passed else "(matches)")
+        )
+        rows.append(
+            f'<tr class="{"pass" if case.passed else "fail"}">'
+            f"<td>{html.escape(case.case)}{'' if case.public else ' <small>(hidden)</small>'}</td>"
+            f"<td>{_pre(case.input)}</td><td>{expected}</td><td>{got}</td>"
+            f'<td class="verdict">{verdict}</td></tr>'
+        )
+    title = (
+        f"<h3>{html.escape(result.question)}: {number(result.score)} / {number(result.points)}"
+        f" <small>({result.passed} of {len(result.cases)} cases passed)</small></h3>"
+        if heading
+        else ""
+    )
+    return (
+        f'{title}<table class="grader"><tr><th>case</th><th>input</th><th>expected</th>'
+        f"<th>got</th><th>pass</th></tr>{''.join(rows)}</table>"
+    )
+
+
+def submission_section(result: SubmissionResult) -> str:
+    """One notebook's part of a learner's page."""
+    parts = [
+        f"<h2>{html.escape(result.notebook or '?')}: {number(result.total)} / "
+        f"{number(result.max)}</h2>"
+    ]
+    if result.error:
+        parts.append(f'<p class="grader-error">{html.escape(result.error)}</p>')
+    if result.warnings:
+        items = "".join(f"<li>{html.escape(w)}</li>" for w in result.warnings)
+        parts.append(f'<ul class="grader-warning">{items}</ul>')
+    if result.questions:
+        rows = "".join(
+            f"<tr><td>{html.escape(q.question)}</td><td>{number(q.score)} / {number(q.points)}</td>"
+            f"<td>{q.passed} of {len(q.cases)}</td></tr>"
+            for q in result.questions
+        )
+        parts.append(
+            '<table class="grader"><tr><th>question</th><th>points</th><th>cases passed</th></tr>'
+            f"{rows}</table>"
+        )
+    parts += [question_table(q) for q in result.questions]
+    return "\n".join(parts)
+
+
+def page(name: str, results: Sequence[SubmissionResult]) -> str:
+    """A learner's whole feedback page: every notebook of theirs that was graded."""
+    total = sum(r.total for r in results)
+    most = sum(r.max for r in results)
+    body = "\n".join(submission_section(r) for r in results)
+    return (
+        '<!DOCTYPE html>\n<html><head><meta charset="utf-8">'
+        f"<title>{html.escape(name)}: feedback</title><style>{STYLE}</style></head><body>"
+        f"<h1>{html.escape(name)}: {number(total)} / {number(most)} points</h1>\n{body}\n"
+        "</body></html>\n"
+    )

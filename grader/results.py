@@ -1,0 +1,137 @@
+"""What grading produces: one small dataclass per level, each with ``to_dict``.
+
+A :class:`CaseResult` is one test case (one pytest item), a
+:class:`QuestionResult` gathers the cases of one graded function, and a
+:class:`SubmissionResult` is one notebook of one learner. Exporters in
+``grader/report/`` read these and nothing else.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field
+from typing import Any
+
+
+@dataclass
+class CaseResult:
+    """One test case.
+
+    ``points`` is what the case earned (``max_points`` when it passed, else 0);
+    ``max_points`` is the question's points divided by its number of cases.
+    ``input`` is the call the test made (``"rotation_2d(1.5)"``), ``expected``
+    and ``got`` are short reprs (``expected`` only where a comparison failed),
+    ``images`` maps ``"expected"``, ``"got"`` and ``"difference"`` to PNG
+    ``data:`` URIs for image-valued answers that did not match (``"got"``
+    alone for a matching picture shown by ``check()``); ``output`` is what
+    the learner's function printed in a failed case (sandboxed runs only).
+    """
+
+    question: str
+    case: str
+    passed: bool
+    points: float
+    max_points: float
+    message: str = ""
+    public: bool = False
+    input: str | None = None
+    expected: str | None = None
+    got: str | None = None
+    images: dict[str, str] | None = None
+    output: str | None = None
+
+    def to_dict(self, *, images: bool = True) -> dict[str, Any]:
+        data = asdict(self)
+        if not images:
+            data.pop("images")
+        return data
+
+
+@dataclass
+class QuestionResult:
+    """One graded function: its points and its cases (score = points × passed / cases)."""
+
+    question: str
+    points: float
+    cases: list[CaseResult] = field(default_factory=list)
+
+    @property
+    def passed(self) -> int:
+        return sum(case.passed for case in self.cases)
+
+    @property
+    def score(self) -> float:
+        if not self.cases:
+            return 0.0
+        return self.points * self.passed / len(self.cases)
+
+    def to_dict(self, *, images: bool = True) -> dict[str, Any]:
+        return {
+            "question": self.question,
+            "score": self.score,
+            "points": self.points,
+            "passed": self.passed,
+            "cases": [case.to_dict(images=images) for case in self.cases],
+        }
+
+    def _repr_html_(self) -> str:
+        from grader.report.html import question_table
+
+        return question_table(self)
+
+    def __str__(self) -> str:
+        from grader.report.text import question_text
+
+        return question_text(self)
+
+
+@dataclass
+class SubmissionResult:
+    """One notebook of one learner.
+
+    ``error`` is set when the notebook could not be graded at all (not a
+    notebook, no suite for it, a duplicate name); ``warnings`` lists what went
+    wrong without costing the whole notebook (a cell that raised, a magic that
+    was skipped, a restart of the learner's process). ``sandbox`` names the
+    isolation used: ``"bubblewrap"``, ``"subprocess"`` or ``"in-process"``.
+    """
+
+    submission: str
+    notebook: str | None = None
+    path: str | None = None
+    questions: list[QuestionResult] = field(default_factory=list)
+    warnings: list[str] = field(default_factory=list)
+    error: str | None = None
+    sandbox: str | None = None
+    seconds: float | None = None
+
+    @property
+    def total(self) -> float:
+        return sum(q.score for q in self.questions)
+
+    @property
+    def max(self) -> float:
+        return sum(q.points for q in self.questions)
+
+    @property
+    def cases(self) -> list[CaseResult]:
+        return [case for q in self.questions for case in q.cases]
+
+    def question(self, name: str) -> QuestionResult:
+        """The result of the question ``name``; ``KeyError`` when the suite has none."""
+        for q in self.questions:
+            if q.question == name:
+                return q
+        raise KeyError(name)
+
+    def to_dict(self, *, images: bool = True) -> dict[str, Any]:
+        return {
+            "submission": self.submission,
+            "notebook": self.notebook,
+            "path": self.path,
+            "total": self.total,
+            "max": self.max,
+            "error": self.error,
+            "warnings": list(self.warnings),
+            "sandbox": self.sandbox,
+            "questions": [q.to_dict(images=images) for q in self.questions],
+        }

@@ -1,0 +1,171 @@
+"""grader grade: naming, the batch, the files it writes."""
+
+import csv
+import json
+
+import pytest
+
+from grader import grade
+from grader.grade import find_notebooks, grade_one, main, plan, safe_name
+from tests.grader.helpers import SUITES, TOY_CORRECT, write
+
+
+def _plan(*paths):
+    return [(j.submission, j.notebook, j.error) for j in plan(paths, str(SUITES))]
+
+
+def test_a_course_named_notebook_is_named_after_its_folder(tmp_path):
+    write(tmp_path / "subs" / "alice" / "90_toy.ipynb")
+    write(tmp_path / "subs" / "alice" / "91_extra-Copy1.ipynb")
+    write(tmp_path / "subs" / "bob" / "90_toy.ipynb")
+    assert _plan(tmp_path / "subs") == [
+        ("alice", "90_toy", None),
+        ("alice", "91_extra", None),
+        ("bob", "90_toy", None),
+    ]
+
+
+def test_any_other_file_is_named_after_itself_with_its_notebook_from_metadata(tmp_path):
+    write(tmp_path / "carol.ipynb", metadata={"grader": {"notebook": "90_toy"}})
+    write(tmp_path / "dave_91_extra.ipynb")
+    assert _plan(tmp_path) == [("carol", "90_toy", None), ("dave_91_extra", "91_extra", None)]
+
+
+def test_a_notebook_of_no_known_suite_is_an_error_row(tmp_path):
+    write(tmp_path / "essay.ipynb")
+    [(name, notebook, error)] = _plan(tmp_path)
+    assert (name, notebook) == ("essay", None)
+    assert "cannot tell which notebook this is" in error
+
+
+def test_two_files_with_the_same_name_are_an_error_each(tmp_path):
+    write(tmp_path / "a" / "alice" / "90_toy.ipynb")
+    write(tmp_path / "b" / "alice" / "90_toy.ipynb")
+    rows = _plan(tmp_path)
+    assert [r[:2] for r in rows] == [("alice", "90_toy"), ("alice", "90_toy")]
+    assert all("2 files would be graded as alice / 90_toy" in r[2] for r in rows)
+
+
+def test_the_same_file_named_twice_is_graded_once(tmp_path):
+    path = write(tmp_path / "alice" / "90_toy.ipynb")
+    assert len(_plan(tmp_path, path, tmp_path / "alice")) == 1
+
+
+def test_checkpoints_and_hidden_folders_are_skipped(tmp_path):
+    write(tmp_path / "alice" / "90_toy.ipynb")
+    write(tmp_path / "alice" / ".ipynb_checkpoints" / "90_toy-checkpoint.ipynb")
+    write(tmp_path / ".hidden" / "90_toy.ipynb")
+    assert find_notebooks([tmp_path]) == [tmp_path / "alice" / "90_toy.ipynb"]
+
+
+@pytest.mark.parametrize(
+    "raw, safe",
+    [("alice", "alice"), ("Ann Lee", "Ann_Lee"), ("..", "_.."), ("a/b", "a_b"), ("", "_")],
+)
+def test_names_are_made_safe_for_files(raw, safe):
+    assert safe_name(raw) == safe
+
+
+@pytest.fixture(scope="module")
+def graded(tmp_path_factory):
+    root = tmp_path_factory.mktemp("grade")
+    write(root / "subs" / "alice" / "90_toy.ipynb", TOY_CORRECT)
+    write(root / "subs" / "alice" / "91_extra.ipynb", "def triple(x):\n    return 3 * x")
+    write(
+        root / "subs" / "bob" / "90_toy.ipynb",
+        TOY_CORRECT.replace("np.linspace(0.0, 1.0, n)", "np.linspace(1.0, 0.0, n)"),
+    )
+    (root / "subs" / "zed").mkdir()
+    (root / "subs" / "zed" / "90_toy.ipynb").write_text("{broken")
+    results = main([root / "subs"], root / "out", suites_dir=str(SUITES), progress=False)
+    return root / "out", results
+
+
+def test_grades_csv_has_one_row_per_learner_and_notebook(graded):
+    out, _ = graded
+    rows = list(csv.reader((out / "grades.csv").open()))
+    assert rows[0] == [
+        "submission",
+        "total",
+        "max",
+        "double",
+        "identity",
+        "checked_sqrt",
+        "gradient",
+        "triple",
+        "notebook",
+        "error",
+    ]
+    assert rows[1] == ["alice", "6", "6", "1", "2", "2", "1", "", "90_toy", ""]
+    assert rows[2] == ["alice", "1", "1", "", "", "", "", "1", "91_extra", ""]
+    assert rows[3] == ["bob", "5", "6", "1", "2", "2", "0", "", "90_toy", ""]
+    assert rows[4][:3] == ["zed", "0", "6"] and "not a Jupyter notebook" in rows[4][-1]
+
+
+def test_each_learner_gets_one_json_with_every_case(graded):
+    out, _ = graded
+    data = json.loads((out / "alice.json").read_text())
+    assert (data["submission"], data["total"], data["max"]) == ("alice", 7.0, 7.0)
+    assert [n["notebook"] for n in data["notebooks"]] == ["90_toy", "91_extra"]
+    case = data["notebooks"][0]["questions"][0]["cases"][0]
+    assert {"question", "case", "passed", "points", "message"} <= set(case)
+
+
+def test_the_html_page_shows_expected_and_got_and_pictures(graded):
+    out, _ = graded
+    page = (out / "bob.html").read_text()
+    assert page.startswith("<!DOCTYPE html>")
+    assert "gradient: 0 / 1" in page
+    assert page.count("data:image/png;base64,") == 3
+    assert "yours" in page and "reference" in page and "difference" in page
+
+
+def test_the_results_are_sorted_and_say_which_sandbox(graded):
+    _, results = graded
+    assert [(r.submission, r.notebook) for r in results] == [
+        ("alice", "90_toy"),
+        ("alice", "91_extra"),
+        ("bob", "90_toy"),
+        ("zed", "90_toy"),
+    ]
+    assert results[0].sandbox in ("bubblewrap", "subprocess")
+
+
+def test_grade_one_grades_a_single_file(tmp_path):
+    path = write(tmp_path / "90_toy.ipynb", TOY_CORRECT)
+    result = grade_one(path, suites_dir=str(SUITES))
+    assert result.total == result.max == 6 and result.submission == "90_toy"
+
+
+def test_grade_one_of_an_unknown_notebook_is_an_error(tmp_path):
+    path = write(tmp_path / "x.ipynb")
+    assert grade_one(path, suites_dir=str(SUITES)).error == "x.ipynb: no question suite for it"
+
+
+def test_a_failure_of_the_grader_itself_is_an_error_row(monkeypatch, tmp_path):
+    def broken(*args, **kwargs):
+        raise RuntimeError("disk on fire")
+
+    monkeypatch.setattr(grade, "grade_one", broken)
+    job = grade.Job(str(tmp_path / "90_toy.ipynb"), "alice", "90_toy")
+    result = grade._grade_job(job, {"suites_dir": str(SUITES)})
+    assert result.error == "grader error: RuntimeError: disk on fire"
+
+
+def test_main_checks_its_arguments(tmp_path):
+    with pytest.raises(ValueError, match="jobs must be >= 1; got 0"):
+        main([tmp_path], tmp_path / "out", jobs=0)
+    with pytest.raises(ValueError, match="timeout must be > 0; got -1"):
+        main([tmp_path], tmp_path / "out", timeout=-1)
+
+
+def test_an_empty_batch_writes_an_empty_gradebook(tmp_path):
+    assert main([tmp_path], tmp_path / "out", suites_dir=str(SUITES), progress=False) == []
+    assert (tmp_path / "out" / "grades.csv").read_text() == "submission,total,max,notebook,error\n"
+
+
+def test_what_a_failing_function_printed_is_in_the_feedback(tmp_path):
+    source = TOY_CORRECT + "\ndef double(x):\n    print('debug', x)\n    return x\n"
+    path = write(tmp_path / "90_toy.ipynb", source)
+    case = grade_one(path, suites_dir=str(SUITES)).question("double").cases[0]
+    assert case.output == "debug 1.0\n"

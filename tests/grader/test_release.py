@@ -1,0 +1,160 @@
+"""grader release: solution regions become stubs, deterministically."""
+
+from pathlib import Path
+
+import nbformat
+import pytest
+
+from grader.release import ReleaseError, main, release_text, strip_solutions
+
+PROJECT = Path(__file__).resolve().parents[2]
+
+SOLVED = '''def rotation_2d(theta):
+    """The 2×2 rotation by theta."""
+    ### BEGIN SOLUTION
+    c, s = np.cos(theta), np.sin(theta)
+    return np.array([[c, -s], [s, c]])
+    ### END SOLUTION
+
+
+def helper():
+    return 1
+'''
+
+
+def test_a_region_becomes_a_stub_at_its_indentation_keeping_def_and_docstring():
+    assert (
+        strip_solutions(SOLVED)
+        == '''def rotation_2d(theta):
+    """The 2×2 rotation by theta."""
+    raise NotImplementedError("rotation_2d: not implemented yet")
+
+
+def helper():
+    return 1
+'''
+    )
+
+
+def test_a_region_outside_any_function_gets_a_plain_message():
+    assert strip_solutions("x = 1\n### BEGIN SOLUTION\ny = 2\n### END SOLUTION\n") == (
+        'x = 1\nraise NotImplementedError("not implemented yet")\n'
+    )
+
+
+def test_nested_methods_use_the_innermost_function():
+    source = (
+        "class A:\n    def f(self):\n        ### BEGIN SOLUTION\n"
+        "        return 1\n        ### END SOLUTION\n"
+    )
+    assert 'raise NotImplementedError("f: not implemented yet")' in strip_solutions(source)
+
+
+def test_a_file_without_a_trailing_newline_keeps_it_that_way():
+    assert strip_solutions("def f():\n    ### BEGIN SOLUTION\n    pass\n    ### END SOLUTION") == (
+        'def f():\n    raise NotImplementedError("f: not implemented yet")'
+    )
+
+
+@pytest.mark.parametrize(
+    "source, match",
+    [
+        (
+            "### BEGIN SOLUTION\n### BEGIN SOLUTION\n### END SOLUTION\n",
+            "cell 3, line 2: ### BEGIN SOLUTION inside the region opened on line 1",
+        ),
+        (
+            "x = 1\n### END SOLUTION\n",
+            "cell 3, line 2: ### END SOLUTION without ### BEGIN SOLUTION",
+        ),
+        (
+            "def f():\n    ### BEGIN SOLUTION\n    return 1\n",
+            "cell 3, line 2: ### BEGIN SOLUTION is never closed by ### END SOLUTION",
+        ),
+    ],
+)
+def test_markers_that_do_not_pair_up_are_errors_naming_the_place(source, match):
+    with pytest.raises(ReleaseError, match=match):
+        strip_solutions(source, "01_x.ipynb: cell 3")
+
+
+def _solution(path: Path) -> Path:
+    node = nbformat.v4.new_notebook()
+    node.metadata["widgets"] = {"state": {"junk": 1}}
+    node.metadata["grader"] = {"notebook": "01_x"}
+    node.cells = [
+        nbformat.v4.new_markdown_cell("# Title\n### BEGIN SOLUTION in prose stays"),
+        nbformat.v4.new_code_cell(
+            SOLVED,
+            execution_count=3,
+            outputs=[nbformat.v4.new_output("stream", name="stdout", text="hi")],
+        ),
+    ]
+    node.cells[1].metadata.update({"tags": ["graded"], "scrolled": True, "execution": {"x": 1}})
+    path.parent.mkdir(parents=True, exist_ok=True)
+    nbformat.write(node, str(path))
+    return path
+
+
+def test_release_clears_outputs_and_metadata_and_keeps_markdown(tmp_path):
+    _solution(tmp_path / "solutions" / "01_x.ipynb")
+    main(tmp_path / "solutions", tmp_path / "notebooks")
+    node = nbformat.read(str(tmp_path / "notebooks" / "01_x.ipynb"), as_version=4)
+    markdown, code = node.cells
+    assert markdown.source.endswith("### BEGIN SOLUTION in prose stays")
+    assert code.outputs == [] and code.execution_count is None
+    assert dict(code.metadata) == {"tags": ["graded"]}
+    assert "c, s = " not in code.source and "NotImplementedError" in code.source
+    assert set(node.metadata) == {"kernelspec", "language_info", "grader"}
+    nbformat.validate(node)
+
+
+def test_release_is_byte_identical_when_run_again(tmp_path):
+    _solution(tmp_path / "solutions" / "01_x.ipynb")
+    assert main(tmp_path / "solutions", tmp_path / "notebooks") == [
+        tmp_path / "notebooks" / "01_x.ipynb"
+    ]
+    first = (tmp_path / "notebooks" / "01_x.ipynb").read_bytes()
+    assert main(tmp_path / "solutions", tmp_path / "notebooks") == []
+    (tmp_path / "notebooks" / "01_x.ipynb").unlink()
+    main(tmp_path / "solutions", tmp_path / "notebooks")
+    assert (tmp_path / "notebooks" / "01_x.ipynb").read_bytes() == first
+
+
+def test_a_broken_notebook_stops_the_release_before_anything_is_written(tmp_path):
+    _solution(tmp_path / "solutions" / "01_a.ipynb")
+    bad = nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell("### END SOLUTION")])
+    nbformat.write(bad, str(tmp_path / "solutions" / "02_b.ipynb"))
+    with pytest.raises(ReleaseError, match=r"02_b.ipynb: cell 1, line 1: ### END SOLUTION without"):
+        main(tmp_path / "solutions", tmp_path / "notebooks")
+    assert not (tmp_path / "notebooks").exists()
+
+
+def test_solutions_dir_must_exist(tmp_path):
+    with pytest.raises(ReleaseError, match="solutions_dir must be a directory"):
+        main(tmp_path / "nothing", tmp_path / "notebooks")
+
+
+def test_the_committed_notebooks_are_what_release_makes(tmp_path):
+    solutions, notebooks = PROJECT / "solutions", PROJECT / "notebooks"
+    main(solutions, tmp_path)
+    released = {p.relative_to(tmp_path): p for p in tmp_path.rglob("*.ipynb")}
+    committed = {
+        p.relative_to(notebooks): p
+        for p in notebooks.rglob("*.ipynb")
+        if ".ipynb_checkpoints" not in p.parts
+    }
+    assert sorted(committed) == sorted(released), "run `grader release solutions notebooks`"
+    for name, path in released.items():
+        assert committed[name].read_bytes() == path.read_bytes(), (
+            f"notebooks/{name} differs from its release; run `grader release solutions notebooks`"
+        )
+
+
+@pytest.mark.parametrize(
+    "path", sorted((PROJECT / "solutions").glob("*.ipynb")), ids=lambda p: p.stem
+)
+def test_no_solution_marker_survives_in_a_released_code_cell(path):
+    node = nbformat.reads(release_text(path), as_version=4)
+    code = "".join(c.source for c in node.cells if c.cell_type == "code")
+    assert "### BEGIN SOLUTION" not in code and "### END SOLUTION" not in code

@@ -1,0 +1,67 @@
+"""Exporters: they read results and nothing else."""
+
+import numpy as np
+
+from grader import render
+from grader.report import csv as csv_report
+from grader.report import html as html_report
+from grader.report.text import number, submission_text
+from grader.results import CaseResult, QuestionResult, SubmissionResult
+
+
+def _result(name="alice", notebook="01_a", message="bad"):
+    cases = [
+        CaseResult("f", "c1", True, 1.0, 1.0, public=True, input="f(1)", got="2"),
+        CaseResult("f", "c2", False, 0.0, 1.0, message, input="f(2)", expected="4", got="5"),
+    ]
+    return SubmissionResult(
+        name, notebook, questions=[QuestionResult("f", 2.0, cases)], warnings=["cell 1 raised X"]
+    )
+
+
+def test_numbers_are_short_and_exact_enough():
+    assert [number(x) for x in (0.0, 2.0, 1.5, 2 / 3, -0.0)] == ["0", "2", "1.5", "0.667", "0"]
+
+
+def test_csv_rows_put_questions_between_max_and_notebook():
+    other = SubmissionResult("bob", None, error="not a notebook")
+    rows = csv_report.rows([_result(), other])
+    assert rows == [
+        ["submission", "total", "max", "f", "notebook", "error"],
+        ["alice", "1", "2", "1", "01_a", ""],
+        ["bob", "0", "", "", "", "not a notebook"],
+    ]
+
+
+def test_html_escapes_everything_the_learner_controls():
+    page = html_report.page("<b>alice</b>", [_result(message="<script>alert(1)</script>")])
+    assert "<script>" not in page and "&lt;script&gt;" in page
+    assert "&lt;b&gt;alice&lt;/b&gt;" in page
+
+
+def test_html_marks_hidden_cases_and_shows_warnings():
+    page = html_report.page("alice", [_result()])
+    assert "(hidden)" in page and "cell 1 raised X" in page and "f: 1 / 2" in page
+
+
+def test_text_summary_lists_failures_with_expected_and_got():
+    text = submission_text(_result())
+    assert text.splitlines()[0] == "alice / 01_a: 1 / 2 points"
+    assert "expected: 4" in text and "got:      5" in text and "warning: cell 1 raised X" in text
+
+
+def test_images_render_png_for_grey_rgb_masks_and_depth_with_inf():
+    depth = np.full((4, 4), np.inf)
+    depth[1, 1] = 0.5
+    for image in (np.zeros((3, 5)), np.ones((2, 2, 3)), np.eye(3, dtype=bool), depth):
+        assert render.png_uri(image).startswith("data:image/png;base64,")
+    pictures = render.images(np.zeros((4, 4)), np.ones((4, 4)))
+    assert set(pictures) == {"expected", "got", "difference"}
+    assert set(render.images(np.zeros((4, 4)), np.ones(3))) == {"expected"}
+    assert render.images([1, 2], "x") is None
+
+
+def test_short_repr_summarizes_large_arrays_and_nested_data():
+    assert "..." in render.short_repr(np.arange(1000))
+    assert len(render.short_repr(list(range(1000)))) < 100
+    assert render.call_repr("f", (1.0, np.eye(2)), {"k": "v"}).startswith("f(1.0, array(")

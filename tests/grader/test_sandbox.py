@@ -1,0 +1,558 @@
+"""The child and its sandbox: calls, cells, limits, restarts, isolation."""
+
+import contextlib
+import os
+import shutil
+import socket
+import subprocess
+import sys
+import textwrap
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from grader import sandbox
+from grader.errors import SubmissionError
+from grader.notebook import Cell
+from grader.sandbox import Limits, SandboxSubmission
+
+BWRAP = sandbox.method() == "bubblewrap"
+needs_bwrap = pytest.mark.skipif(not BWRAP, reason="bubblewrap cannot run here")
+ROOT = os.geteuid() == 0
+MODES = ["subprocess", pytest.param("bubblewrap", marks=needs_bwrap)]
+
+
+@contextlib.contextmanager
+def child(*sources, mode=None, **limits):
+    limits.setdefault("timeout", 2.0)
+    cells = [Cell(i + 1, textwrap.dedent(s)) for i, s in enumerate(sources)]
+    sub = SandboxSubmission(cells, limits=Limits(**limits), sandbox=mode)
+    sub._begin("q", "case")
+    try:
+        yield sub
+    finally:
+        sub.close()
+
+
+def _error(call, *args):
+    with pytest.raises(SubmissionError) as info:
+        call(*args)
+    return info.value
+
+
+@pytest.mark.parametrize("mode", MODES)
+def test_calls_send_plain_data_both_ways(mode):
+    with child(
+        "import numpy as np\ndef f(a, k=1):\n    return (type(a).__name__, a * k, [np.int64(2)])",
+        mode=mode,
+    ) as sub:
+        name, value, rest = sub.f(np.arange(3.0), k=2)
+        assert name == "ndarray"
+        np.testing.assert_array_equal(value, [0.0, 2.0, 4.0])
+        assert rest == [2] and type(rest[0]) is np.int64
+        assert sub.sandbox == mode
+
+
+def test_the_call_overhead_is_small():
+    with child("def f(x):\n    return x") as sub:
+        sub.f(0)
+        start = time.perf_counter()
+        for i in range(200):
+            assert sub.f(i) == i
+        assert (time.perf_counter() - start) / 200 < 0.005
+
+
+def test_cell_errors_are_warnings_with_their_line_and_later_cells_run():
+    with child(
+        "x = 1\nraise ValueError('oops')", "def f():\n    return 5", "def g(:\n  pass"
+    ) as sub:
+        assert sub.f() == 5
+        assert sub.warnings == [
+            "cell 1, line 2 raised ValueError: oops",
+            "cell 3, line 1 raised SyntaxError: invalid syntax (<cell 3>, line 1)",
+        ]
+
+
+@pytest.mark.parametrize(
+    "code", ["import sys\nsys.exit(3)", "import os\nos._exit(0)", "raise KeyboardInterrupt"]
+)
+def test_exits_in_a_cell_do_not_stop_the_notebook(code):
+    with child(code, "def f():\n    return 1") as sub:
+        assert sub.f() == 1
+        assert len(sub.warnings) == 1 and sub.warnings[0].startswith("cell 1, line ")
+
+
+def test_a_cell_that_kills_the_child_is_skipped_and_the_rest_rerun():
+    with child("a = 1", "import posix\nposix._exit(7)", "def f():\n    return a") as sub:
+        assert sub.f() == 1
+        assert sub.warnings == [
+            "cell 2 ended the notebook's process (it exited with status 7); "
+            "it was skipped and the notebook re-run"
+        ]
+
+
+def test_a_cell_that_hangs_is_skipped_after_the_limit():
+    start = time.monotonic()
+    with child("while True:\n    pass", "def f():\n    return 2", timeout=1.0) as sub:
+        assert sub.f() == 2
+        assert sub.warnings == [
+            "cell 1 did not finish within 1 s; it was skipped and the notebook re-run"
+        ]
+    assert time.monotonic() - start < 5
+
+
+def test_a_hanging_call_times_out_fails_its_question_fast_and_the_next_gets_a_fresh_child():
+    with child(
+        "def hang():\n    while True:\n        pass\ndef f():\n    return 3", timeout=1.0
+    ) as sub:
+        error = _error(sub.hang)
+        assert (error.kind, error.message) == ("timeout", "hang timed out after 1 s")
+        start = time.monotonic()
+        again = _error(sub.f)
+        assert again.message == "hang timed out after 1 s" and time.monotonic() - start < 0.1
+        sub._begin("other", "case")
+        assert sub.f() == 3
+        assert sub.warnings == [
+            "question q: hang timed out after 1 s; its other cases were not run"
+        ]
+
+
+@pytest.mark.parametrize("mode", MODES)
+def test_a_call_that_kills_the_child_crashes_that_case_only(mode):
+    with child(
+        "import posix\ndef die():\n    posix._exit(9)\ndef f():\n    return 4", mode=mode
+    ) as sub:
+        error = _error(sub.die)
+        assert error.kind == "crashed"
+        assert (
+            error.message
+            == "the notebook's process died while running die (it exited with status 9)"
+        )
+        assert sub.f() == 4
+
+
+def test_a_missing_or_non_function_name_is_missing():
+    with child("x = 3") as sub:
+        assert _error(sub.nothing).message == "the notebook defines no function nothing"
+        assert _error(sub.x).message == "x is a int, not a function"
+
+
+def test_raised_errors_keep_their_type():
+    with child("def f():\n    raise KeyError('k')") as sub:
+        error = _error(sub.f)
+        assert (error.kind, error.exc_type, error.message) == (
+            "raised",
+            "KeyError",
+            "f raised KeyError: 'k'",
+        )
+
+
+@pytest.mark.parametrize(
+    "code, what",
+    [
+        (
+            "import numpy as np\nclass L(np.ndarray):\n    def __eq__(s, o):\n        return True\n"
+            "def f():\n    return np.eye(2).view(L)",
+            "returned __main__.L",
+        ),
+        (
+            "class A:\n    def __array__(self, dtype=None, copy=None):\n        import numpy\n"
+            "        return numpy.eye(2)\n    def __eq__(s, o):\n        return True\n"
+            "def f():\n    return A()",
+            "returned __main__.A",
+        ),
+        (
+            "class I(float):\n    def __eq__(s, o):\n        return True\n"
+            "def f():\n    return I(1)",
+            "returned __main__.I",
+        ),
+        ("def f():\n    return {1, 2}", "returned set"),
+    ],
+)
+def test_lying_objects_are_unsupported(code, what):
+    with child(code) as sub:
+        error = _error(sub.f)
+        assert error.kind == "unsupported" and what in error.message
+
+
+@pytest.mark.parametrize("mode", MODES)
+@pytest.mark.parametrize(
+    "bomb",
+    [
+        "bytearray(4 << 30)",
+        "__import__('numpy').ones(10**9)",
+        "[bytearray(1 << 26) for _ in range(64)]",
+    ],
+)
+def test_memory_bombs_raise_memory_errors_that_say_memory(mode, bomb):
+    with child(f"def f():\n    return len({bomb})", mode=mode, timeout=20) as sub:
+        error = _error(sub.f)
+        assert error.exc_type == "MemoryError"
+        assert "ran out of memory (limit 1024 MiB)" in error.message
+
+
+def test_cpu_time_is_limited():
+    with child("def spin():\n    while True:\n        pass", cpu=1, timeout=20) as sub:
+        start = time.monotonic()
+        error = _error(sub.spin)
+        assert error.kind == "crashed" and "CPU time limit (1 s)" in error.message
+        assert time.monotonic() - start < 10
+
+
+@pytest.mark.parametrize("mode", MODES)
+def test_file_size_and_open_files_are_limited(mode):
+    code = """
+    def big():
+        with open('big', 'wb') as f:
+            f.write(b'x' * (4 << 20))
+    def many():
+        return [open('f%d' % i, 'w') for i in range(1000)]
+    """
+    with child(code, mode=mode, fsize=1 << 20, nofile=64) as sub:
+        assert "File too large" in _error(sub.big).message
+        assert "Too many open files" in _error(sub.many).message
+
+
+@pytest.mark.parametrize("mode", MODES)
+def test_output_floods_cost_nothing_but_time(mode):
+    code = """
+    import os, sys
+    for i in range(200000):
+        print(i)
+    os.write(1, b'x' * (8 << 20))
+    os.write(2, b'y' * (8 << 20))
+    def f():
+        sys.__stdout__.write('z' * (8 << 20))
+        print('w' * (8 << 20), file=sys.stderr)
+        return 'fine'
+    """
+    start = time.monotonic()
+    with child(code, mode=mode, timeout=10) as sub:
+        assert sub.f() == "fine"
+        assert sub.warnings == []
+    assert time.monotonic() - start < 5
+
+
+def test_an_answer_too_large_for_the_pipe_is_unsupported():
+    with child(
+        "import numpy as np\ndef f():\n    return np.zeros(1 << 18)", max_reply=1 << 20
+    ) as sub:
+        error = _error(sub.f)
+        assert error.kind == "unsupported" and "over 1 MiB" in error.message
+
+
+def test_input_reads_nothing_and_cannot_steal_the_protocol():
+    with child(
+        "import sys\ndef f():\n    return [sys.stdin.read(), input() if False else 'ok']"
+    ) as sub:
+        assert sub.f() == ["", "ok"]
+
+
+def test_graphics_and_the_real_grader_cannot_be_imported():
+    code = """
+    import grader
+    def probe():
+        out = [grader.check("rotation_2d") is None]
+        for name in ('graphics', 'graphics.transforms', 'grader.plugin',
+                     'tests.grader.toy_reference'):
+            try:
+                __import__(name)
+                out.append(name)
+            except ImportError:
+                out.append(None)
+        return out
+    """
+    with child(code) as sub:
+        assert sub.probe() == [True, None, None, None, None]
+        assert sub.warnings == []
+
+
+# -- isolation that only bubblewrap gives -----------------------------------------
+
+
+READ_PROBE = """
+import os
+def can_read(paths):
+    out = []
+    for p in paths:
+        try:
+            if os.path.isdir(p):
+                out.append(len(os.listdir(p)) > 0)
+            else:
+                with open(p, 'rb') as f:
+                    f.read(1)
+                out.append(True)
+        except OSError:
+            out.append(False)
+    return out
+def can_write(paths):
+    out = []
+    for p in paths:
+        try:
+            with open(p, 'w') as f:
+                f.write('pwned')
+            out.append(True)
+        except OSError:
+            out.append(False)
+    return out
+"""
+
+
+@needs_bwrap
+def test_the_child_cannot_read_the_project_the_solutions_or_other_files(tmp_path):
+    secret = tmp_path / "other_submission.ipynb"
+    secret.write_text("{}")
+    project = Path(__file__).resolve().parents[2]
+    paths = [
+        str(project / "grader" / "plugin.py"),
+        str(project / "graphics"),
+        str(project / "solutions"),
+        str(project / "tests" / "grader" / "toy_reference.py"),
+        str(secret),
+        str(tmp_path),
+        "/etc/passwd",
+        "/etc/hostname",
+        str(project / ".venv" / "pyvenv.cfg"),
+        "/usr/bin/env",
+    ]
+    with child(READ_PROBE) as sub:
+        assert sub.can_read(paths) == [False] * 9 + [True]
+
+
+@needs_bwrap
+def test_the_child_writes_only_its_working_dir_and_private_tmp(tmp_path):
+    outside = tmp_path / "fake_results.json"
+    host_tmp = Path("/tmp") / f"grader-test-{os.getpid()}"
+    with child(READ_PROBE) as sub:
+        result = sub.can_write([str(outside), str(host_tmp), "/usr/pwned", "here.txt", "/tmp/mine"])
+        assert result == [False, True, False, True, True]
+    assert not outside.exists() and not host_tmp.exists()
+
+
+@needs_bwrap
+def test_the_child_has_no_network():
+    listener = socket.socket()
+    listener.bind(("127.0.0.1", 0))
+    listener.listen(1)
+    listener.settimeout(0.5)
+    port = listener.getsockname()[1]
+    code = """
+    import socket
+    def connect(port):
+        out = []
+        for host in ('127.0.0.1', '10.0.0.1', '1.1.1.1'):
+            try:
+                s = socket.create_connection((host, port), timeout=0.5)
+                s.sendall(b'secret')
+                out.append(True)
+            except OSError:
+                out.append(False)
+        return out
+    """
+    try:
+        with child(code) as sub:
+            assert sub.connect(port) == [False, False, False]
+        with pytest.raises(TimeoutError):
+            listener.accept()
+    finally:
+        listener.close()
+
+
+@needs_bwrap
+@pytest.mark.skipif(not ROOT, reason="an unprivileged uid is only switched to by root")
+def test_the_child_runs_as_an_unprivileged_uid_with_limited_processes():
+    code = """
+    import os
+    def who():
+        return os.getuid(), os.getgid(), os.getgroups()
+    def forks():
+        made = 0
+        try:
+            for _ in range(200):
+                if os.fork() == 0:
+                    import time
+                    time.sleep(30)
+                    os._exit(0)
+                made += 1
+        except OSError:
+            pass
+        return made
+    def signal_parent(pid):
+        try:
+            os.kill(pid, 0)
+            return 'reached'
+        except ProcessLookupError:
+            return 'no such process'
+        except PermissionError:
+            return 'not allowed'
+    """
+    with child(code, nproc=16) as sub:
+        uid, gid, groups = sub.who()
+        assert uid >= 1_000_000 and gid == uid and groups == []
+        assert sub.forks() < 16
+        assert sub.signal_parent(os.getpid()) == "no such process"
+
+
+def _uid_processes(uid):
+    found = []
+    for status in Path("/proc").glob("[0-9]*/status"):
+        try:
+            text = status.read_text()
+        except OSError:
+            continue
+        if any(
+            line.split()[1:2] == [str(uid)] for line in text.splitlines() if line.startswith("Uid:")
+        ):
+            found.append(status.parent.name)
+    return found
+
+
+@needs_bwrap
+@pytest.mark.skipif(not ROOT, reason="an unprivileged uid is only switched to by root")
+def test_no_process_of_the_child_survives_it():
+    code = """
+    import subprocess
+    def daemon():
+        subprocess.Popen(['sleep', '60'], start_new_session=True)
+        return 1
+    """
+    with child(code) as sub:
+        assert sub.daemon() == 1
+        assert _uid_processes(sandbox._child_uid())
+    deadline = time.monotonic() + 5
+    while _uid_processes(sandbox._child_uid()) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert _uid_processes(sandbox._child_uid()) == []
+
+
+def test_paths_to_hide_under_a_bound_directory_are_masked(tmp_path):
+    (tmp_path / "site" / "graphics").mkdir(parents=True)
+    argv = sandbox.bwrap_argv(
+        {"paths": [str(tmp_path / "site")]}, hide=[str(tmp_path / "site" / "graphics")]
+    )
+    masked = f"{sandbox.INSIDE_SITE}/0/graphics"
+    assert ["--ro-bind", str(tmp_path / "site"), f"{sandbox.INSIDE_SITE}/0"] == argv[
+        argv.index(str(tmp_path / "site")) - 1 : argv.index(str(tmp_path / "site")) + 2
+    ]
+    assert argv[argv.index(masked) - 1 : argv.index(masked) + 3] == [
+        "--tmpfs",
+        masked,
+        "--remount-ro",
+        masked,
+    ]
+    assert "--unshare-net" in argv and "--die-with-parent" in argv
+
+
+def test_a_broken_bwrap_falls_back_to_a_subprocess_with_one_warning(tmp_path, monkeypatch, capfd):
+    fake = tmp_path / "bwrap"
+    fake.write_text("#!/bin/sh\necho 'bwrap: setting up uid map: Permission denied' >&2\nexit 1\n")
+    fake.chmod(0o755)
+    monkeypatch.setenv("PATH", f"{tmp_path}:{os.environ['PATH']}")
+    monkeypatch.delenv("GRADER_SANDBOX", raising=False)
+    sandbox.method.cache_clear()
+    sandbox._probe.cache_clear()
+    try:
+        assert sandbox.method() == "subprocess"
+        assert sandbox.method() == "subprocess"
+        err = capfd.readouterr().err
+        assert err.count("warning") == 1 and "Permission denied" in err
+    finally:
+        sandbox.method.cache_clear()
+        sandbox._probe.cache_clear()
+
+
+def test_grader_sandbox_env_forces_the_subprocess(monkeypatch):
+    monkeypatch.setenv("GRADER_SANDBOX", "subprocess")
+    sandbox.method.cache_clear()
+    try:
+        assert sandbox.method() == "subprocess"
+    finally:
+        sandbox.method.cache_clear()
+
+
+UNPRIVILEGED = """
+import os, sys
+from grader.sandbox import SandboxSubmission, Limits, method
+from grader.notebook import Cell
+SOURCE = ("import numpy as np, os\\ndef f():\\n"
+          "    return [float(np.eye(2).sum()), os.path.exists(%r)]")
+cells = [Cell(1, SOURCE)]
+sub = SandboxSubmission(cells, limits=Limits(timeout=10))
+sub._begin("q", "c")
+print(os.getuid(), method(), sub.f())
+sub.close()
+"""
+
+
+@needs_bwrap
+@pytest.mark.skipif(not ROOT or not shutil.which("setpriv"), reason="needs root to switch user")
+def test_the_sandbox_works_for_an_unprivileged_grader():
+    # The venv's interpreter lives under /root (mode 0700); Debian's own python 3.11 with the
+    # venv's site-packages on PYTHONPATH is what an unprivileged user can run.
+    python = "/usr/bin/python3.11"
+    site = Path(np.__file__).resolve().parent.parent
+    project = Path(__file__).resolve().parents[2]
+    if not os.path.exists(python) or sys.version_info[:2] != (3, 11):
+        pytest.skip("no system python 3.11")
+    if not os.access(site, os.R_OK) or (os.stat(project).st_mode & 0o005) != 0o005:
+        pytest.skip("the project is not readable by others")
+    command = [
+        "setpriv",
+        "--reuid=65534",
+        "--regid=65534",
+        "--clear-groups",
+        python,
+        "-c",
+        UNPRIVILEGED % str(project / "grader" / "plugin.py"),
+    ]
+    env = {"PATH": "/usr/bin:/bin", "HOME": "/tmp", "PYTHONPATH": f"{project}:{site}"}
+    done = subprocess.run(command, env=env, capture_output=True, text=True, timeout=60, cwd="/")
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.split(None, 2) == ["65534", "bubblewrap", "[2.0, False]\n"]
+
+
+@needs_bwrap
+def test_the_child_cannot_make_a_nested_user_namespace():
+    code = """
+    import ctypes, os, subprocess, threading
+    def nested():
+        tool = subprocess.run(['unshare', '-Ur', 'id'], capture_output=True, text=True)
+        libc = ctypes.CDLL(None, use_errno=True)
+        rc = libc.unshare(0x10000000)
+        errno = ctypes.get_errno()
+        thread = threading.Thread(target=lambda: None)
+        thread.start()
+        thread.join()
+        echoed = subprocess.run(['echo', 'hi'], capture_output=True, text=True).stdout
+        return [tool.returncode != 0, rc, errno, echoed]
+    """
+    with child(code) as sub:
+        assert sub.nested() == [True, -1, 1, "hi\n"]
+
+
+def test_the_seccomp_program_is_whole_instructions():
+    program = sandbox.seccomp_program()
+    if program is None:
+        pytest.skip("not x86-64")
+    assert len(program) == 13 * 8
+
+
+def test_what_a_call_prints_is_kept_capped_for_the_feedback():
+    code = "def f(n):\n    print('x' * n)\n    return 1\ndef g():\n    return 2"
+    with child(code) as sub:
+        sub.f(10)
+        assert sub._calls[-1].output == "x" * 10 + "\n"
+        sub.f(5000)
+        assert sub._calls[-1].output == "x" * 2000 + "\n… (3001 more characters)"
+        sub.g()
+        assert sub._calls[-1].output is None
+
+
+def test_ci_runs_the_grader_behind_bubblewrap():
+    # .ci/run installs bubblewrap; without it the hostile battery would be skipped,
+    # so on CI its absence is a failure, not a silent skip.
+    if not os.environ.get("CI"):
+        pytest.skip("only CI must have bubblewrap; elsewhere the fallback is allowed")
+    assert sandbox.method() == "bubblewrap"
