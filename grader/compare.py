@@ -109,6 +109,19 @@ def _index(idx: Sequence[int]) -> str:
     return "[" + ", ".join(str(int(i)) for i in idx) + "]"
 
 
+def _first_unequal_entry(got: np.ndarray, exp: np.ndarray, show: Callable[[Any], Any]) -> None:
+    """Raise a Mismatch naming the first entry where two same-shape arrays differ exactly."""
+    where = np.argwhere(got != exp)
+    if len(where):
+        idx = tuple(where[0])
+        more = f" ({len(where)} of {exp.size} entries wrong)" if len(where) > 1 else ""
+        raise Mismatch(
+            f"entry {_index(idx)}: expected {show(exp[idx])}, got {show(got[idx])}{more}",
+            expected=exp,
+            got=got,
+        )
+
+
 def _with_prefix(error: Mismatch, prefix: str) -> Mismatch:
     """The same mismatch (same class) with ``prefix`` before its message."""
     return type(error)(f"{prefix}{error.message}", expected=error.expected, got=error.got)
@@ -292,15 +305,7 @@ def assert_equal_int(got: Any, expected: Any, *, shape: tuple[int, ...] | None =
         return
     exp = np.asarray(expected)
     _check_ndarray(got, exp, kinds="iu", shape=shape)
-    where = np.argwhere(got != exp)
-    if len(where):
-        idx = tuple(where[0])
-        more = f" ({len(where)} of {exp.size} entries wrong)" if len(where) > 1 else ""
-        raise Mismatch(
-            f"entry {_index(idx)}: expected {_fmt(exp[idx])}, got {_fmt(got[idx])}{more}",
-            expected=exp,
-            got=got,
-        )
+    _first_unequal_entry(got, exp, _fmt)
 
 
 def assert_bool_equal(got: Any, expected: Any) -> None:
@@ -327,15 +332,7 @@ def assert_bool_equal(got: Any, expected: Any) -> None:
         return
     exp = np.asarray(expected)
     _check_ndarray(got, exp, kinds="b", shape=None)
-    where = np.argwhere(got != exp)
-    if len(where):
-        idx = tuple(where[0])
-        more = f" ({len(where)} of {exp.size} entries wrong)" if len(where) > 1 else ""
-        raise Mismatch(
-            f"entry {_index(idx)}: expected {bool(exp[idx])}, got {bool(got[idx])}{more}",
-            expected=exp,
-            got=got,
-        )
+    _first_unequal_entry(got, exp, bool)
 
 
 def assert_str_equal(got: Any, expected: str) -> None:
