@@ -18,8 +18,9 @@ ROOT_FLAG := $(if $(filter 0,$(shell id -u)),--allow-root)
 lab: $(STAMP)
 	$(VENV)/bin/jupyter lab $(ROOT_FLAG) notebooks/
 
+# make reports any failing recipe as 2; .ci/run reads pytest's own exit code from here.
 test: $(STAMP)
-	$(PY) -m pytest
+	$(PY) -m pytest; status=$$?; echo $$status > $(VENV)/pytest-exit-code; exit $$status
 
 bench: $(STAMP)
 	$(PY) -m benchmarks
