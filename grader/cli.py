@@ -5,11 +5,19 @@ from __future__ import annotations
 import argparse
 import sys
 
+from grader.report.html import HIDDEN_CASES
+
 
 def _grade(args: argparse.Namespace) -> int:
     from grader.grade import main
 
-    results = main(args.submissions, args.out, jobs=args.jobs, timeout=args.timeout)
+    results = main(
+        args.submissions,
+        args.out,
+        jobs=args.jobs,
+        timeout=args.timeout,
+        hidden=args.hidden_cases,
+    )
     errors = sum(1 for r in results if r.error)
     print(
         f"graded {len(results)} notebook(s) into {args.out}/grades.csv"
@@ -83,6 +91,16 @@ def build_parser() -> argparse.ArgumentParser:
         default=10.0,
         metavar="S",
         help="seconds one notebook cell or one call may take (default 10)",
+    )
+    grade.add_argument(
+        "--hidden-cases",
+        choices=HIDDEN_CASES,
+        default="show",
+        help=(
+            "how the HTML feedback shows the cases check() does not: 'show' in full (default), "
+            "'summary' as pass/fail only, so their inputs and answers do not leak to learners; "
+            "the JSON always has every case"
+        ),
     )
     grade.set_defaults(run=_grade)
 

@@ -251,8 +251,10 @@ def grade_all(
     return [r for r in results if r is not None]
 
 
-def write_reports(results: Sequence[SubmissionResult], out: str | os.PathLike[str]) -> None:
-    """``grades.csv`` plus a JSON and an HTML page per learner."""
+def write_reports(
+    results: Sequence[SubmissionResult], out: str | os.PathLike[str], *, hidden: str = "show"
+) -> None:
+    """``grades.csv`` plus a JSON (everything) and an HTML page (``hidden`` cases) per learner."""
     from grader.report import csv as csv_report
     from grader.report import html as html_report
     from grader.report import json as json_report
@@ -265,7 +267,9 @@ def write_reports(results: Sequence[SubmissionResult], out: str | os.PathLike[st
         by_learner[result.submission].append(result)
     for name, theirs in by_learner.items():
         json_report.write(name, theirs, out / f"{name}.json")
-        (out / f"{name}.html").write_text(html_report.page(name, theirs), encoding="utf-8")
+        (out / f"{name}.html").write_text(
+            html_report.page(name, theirs, hidden=hidden), encoding="utf-8"
+        )
 
 
 def main(
@@ -277,6 +281,7 @@ def main(
     suites_dir: str | None = None,
     progress: bool = True,
     limits: Limits | None = None,
+    hidden: str = "show",
 ) -> list[SubmissionResult]:
     """Grade notebooks and folders of notebooks into ``out``; returns the results.
 
@@ -290,11 +295,18 @@ def main(
         Worker processes; the results do not depend on it.
     timeout : float
         Seconds one cell or one call of a learner's function may take.
+    hidden : {"show", "summary"}
+        How the HTML feedback shows hidden cases: in full, or as pass/fail only
+        (the JSON always has every case in full, for the instructor).
     """
     if jobs < 1:
         raise ValueError(f"jobs must be >= 1; got {jobs}")
     if not timeout > 0:
         raise ValueError(f"timeout must be > 0; got {timeout}")
+    from grader.report.html import HIDDEN_CASES
+
+    if hidden not in HIDDEN_CASES:
+        raise ValueError(f"hidden must be one of {', '.join(HIDDEN_CASES)}; got {hidden!r}")
     out = Path(out)
     hide = [os.path.realpath(out), *(os.path.realpath(s) for s in submissions)]
     solutions = Path(__file__).resolve().parent.parent / "solutions"
@@ -309,5 +321,5 @@ def main(
     }
     batch = plan(submissions, suites_dir)
     results = grade_all(batch, jobs_count=jobs, progress=progress, **options)
-    write_reports(results, out)
+    write_reports(results, out, hidden=hidden)
     return results

@@ -22,6 +22,7 @@ tr.fail td.verdict { color: #cf222e; font-weight: bold; }
 figure.grader { display: inline-block; margin: 0 1em 0 0; text-align: center; }
 figure.grader img { image-rendering: pixelated; border: 1px solid #ccc; max-width: 256px; }
 .grader-warning { color: #9a6700; }
+.grader-withheld { color: #666; font-style: italic; }
 .grader-error { color: #cf222e; font-weight: bold; }
 """
 
@@ -43,11 +44,28 @@ def _pictures(case: CaseResult) -> str:
     return "<div>" + "".join(figures) + "</div>"
 
 
-def question_table(result: QuestionResult, *, heading: bool = True) -> str:
-    """One question as an HTML table: case, input, expected, got, pass."""
+HIDDEN_CASES = ("show", "summary")
+
+_WITHHELD = '<span class="grader-withheld">withheld (hidden case)</span>'
+
+
+def question_table(result: QuestionResult, *, heading: bool = True, hidden: str = "show") -> str:
+    """One question as an HTML table: case, input, expected, got, pass.
+
+    With ``hidden="summary"`` the hidden cases show only whether they passed:
+    their inputs, the reference's answers and the messages (which quote them)
+    stay with the instructor, in the JSON.
+    """
     rows = []
     for case in result.cases:
         verdict = "✓ pass" if case.passed else "✗ fail"
+        if hidden == "summary" and not case.public:
+            rows.append(
+                f'<tr class="{"pass" if case.passed else "fail"}">'
+                f"<td>{html.escape(case.case)} <small>(hidden)</small></td>"
+                f'<td colspan="3">{_WITHHELD}</td><td class="verdict">{verdict}</td></tr>'
+            )
+            continue
         got = _pre(case.got)
         if not case.passed:
             got += f'<div class="grader-message">{html.escape(case.message)}</div>'
@@ -79,7 +97,7 @@ def question_table(result: QuestionResult, *, heading: bool = True) -> str:
     )
 
 
-def submission_section(result: SubmissionResult) -> str:
+def submission_section(result: SubmissionResult, *, hidden: str = "show") -> str:
     """One notebook's part of a learner's page."""
     parts = [
         f"<h2>{html.escape(result.notebook or '?')}: {number(result.total)} / "
@@ -100,15 +118,21 @@ def submission_section(result: SubmissionResult) -> str:
             '<table class="grader"><tr><th>question</th><th>points</th><th>cases passed</th></tr>'
             f"{rows}</table>"
         )
-    parts += [question_table(q) for q in result.questions]
+    parts += [question_table(q, hidden=hidden) for q in result.questions]
     return "\n".join(parts)
 
 
-def page(name: str, results: Sequence[SubmissionResult]) -> str:
-    """A learner's whole feedback page: every notebook of theirs that was graded."""
+def page(name: str, results: Sequence[SubmissionResult], *, hidden: str = "show") -> str:
+    """A learner's whole feedback page: every notebook of theirs that was graded.
+
+    ``hidden`` is ``"show"`` (every case in full) or ``"summary"`` (hidden cases
+    as pass or fail only), as :func:`question_table` describes.
+    """
+    if hidden not in HIDDEN_CASES:
+        raise ValueError(f"hidden must be one of {', '.join(HIDDEN_CASES)}; got {hidden!r}")
     total = sum(r.total for r in results)
     most = sum(r.max for r in results)
-    body = "\n".join(submission_section(r) for r in results)
+    body = "\n".join(submission_section(r, hidden=hidden) for r in results)
     return (
         '<!DOCTYPE html>\n<html><head><meta charset="utf-8">'
         f"<title>{html.escape(name)}: feedback</title><style>{STYLE}</style></head><body>"

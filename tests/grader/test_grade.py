@@ -1,6 +1,7 @@
 """grader grade: naming, the batch, the files it writes."""
 
 import csv
+import html
 import json
 
 import pytest
@@ -169,3 +170,31 @@ def test_what_a_failing_function_printed_is_in_the_feedback(tmp_path):
     path = write(tmp_path / "90_toy.ipynb", source)
     case = grade_one(path, suites_dir=str(SUITES)).question("double").cases[0]
     assert case.output == "debug 1.0\n"
+
+
+def test_hidden_cases_can_be_withheld_from_the_feedback_but_not_the_json(tmp_path):
+    subs = tmp_path / "subs" / "alice"
+    subs.mkdir(parents=True)
+    write(subs / "90_toy.ipynb", TOY_CORRECT.replace("2.0 * x", "-2.0 * x"))
+    shown = main([tmp_path / "subs"], tmp_path / "shown", suites_dir=str(SUITES), progress=False)
+    main(
+        [tmp_path / "subs"],
+        tmp_path / "summary",
+        suites_dir=str(SUITES),
+        progress=False,
+        hidden="summary",
+    )
+    hidden_failure = next(c for c in shown[0].cases if not c.public and not c.passed)
+    full = (tmp_path / "shown" / "alice.html").read_text()
+    summary = (tmp_path / "summary" / "alice.html").read_text()
+    assert hidden_failure.input in html.unescape(full)
+    assert hidden_failure.input not in html.unescape(summary)
+    assert "withheld (hidden case)" in summary
+    assert (tmp_path / "summary" / "alice.json").read_text() == (
+        tmp_path / "shown" / "alice.json"
+    ).read_text()
+
+
+def test_an_unknown_way_to_show_hidden_cases_is_refused(tmp_path):
+    with pytest.raises(ValueError, match=r"hidden must be one of show, summary; got 'none'"):
+        main([tmp_path], tmp_path / "out", hidden="none", progress=False)
