@@ -486,6 +486,13 @@ sub.close()
 """
 
 
+def _others_can_enter(path: Path) -> bool:
+    """Whether a user who owns nothing can reach and list ``path`` (every parent searchable)."""
+    return (os.stat(path).st_mode & 0o005) == 0o005 and all(
+        os.stat(parent).st_mode & 0o001 for parent in path.parents
+    )
+
+
 @needs_bwrap
 @pytest.mark.skipif(not ROOT or not shutil.which("setpriv"), reason="needs root to switch user")
 def test_the_sandbox_works_for_an_unprivileged_grader():
@@ -496,8 +503,8 @@ def test_the_sandbox_works_for_an_unprivileged_grader():
     project = Path(__file__).resolve().parents[2]
     if not os.path.exists(python) or sys.version_info[:2] != (3, 11):
         pytest.skip("no system python 3.11")
-    if not os.access(site, os.R_OK) or (os.stat(project).st_mode & 0o005) != 0o005:
-        pytest.skip("the project is not readable by others")
+    if not all(_others_can_enter(p) for p in (site, project)):
+        pytest.skip(f"{project} or {site} is not readable by an unprivileged user")
     command = [
         "setpriv",
         "--reuid=65534",
