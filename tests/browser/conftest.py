@@ -59,10 +59,14 @@ def lab_url(lab_root: Path, tmp_path_factory) -> Iterator[str]:
     (settings / "notification.jupyterlab-settings").write_text(
         '{"fetchNews": "false", "checkForUpdates": false}'
     )
-    # Render every cell, not only those in view, so a test can find any cell's widgets.
+    # Render every cell, not only those in view, so a test can find any cell's widgets;
+    # start the notebook's own kernel without asking (else a "Select Kernel" dialog may
+    # sit in front of the notebook).
     notebook_settings = settings.parent / "notebook-extension"
     notebook_settings.mkdir()
-    (notebook_settings / "tracker.jupyterlab-settings").write_text('{"windowingMode": "none"}')
+    (notebook_settings / "tracker.jupyterlab-settings").write_text(
+        '{"windowingMode": "none", "autoStartDefaultKernel": true}'
+    )
     port = _free_port()
     server = subprocess.Popen(
         [
@@ -119,3 +123,12 @@ def browser():
             yield browser
         finally:
             browser.close()
+
+
+@pytest.hookimpl(wrapper=True)
+def pytest_runtest_makereport(item, call):
+    # Keep the call phase's report on the item so a fixture can screenshot a failure.
+    report = yield
+    if report.when == "call":
+        item.report_call = report
+    return report

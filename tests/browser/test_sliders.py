@@ -24,17 +24,22 @@ def open_and_run_all(page, url: str, notebook: str) -> None:
     page.goto(f"{url}/lab/workspaces/{workspace}/tree/{notebook}?reset")
     page.wait_for_selector(".jp-Notebook", timeout=60_000)
     page.wait_for_selector(".jp-Notebook-ExecutionIndicator[data-status='idle']", timeout=60_000)
+    # Should JupyterLab still ask which kernel to start, take the notebook's own.
+    dialog = page.locator(".jp-Dialog", has_text="Select Kernel")
+    if dialog.count():
+        dialog.locator("button", has_text="Select").click()
     page.locator(".lm-MenuBar-itemLabel", has_text="Run").first.click()
     page.locator(".lm-Menu-itemLabel", has_text="Run All Cells").first.click()
-    # Run All queues every cell; the kernel is done when it stays idle for a while
-    # (it flickers to idle between cells).
+    # Done when every code cell shows an execution count (none "[ ]" or "[*]") and the
+    # kernel is idle; every cell is in the page (the harness turns windowing off).
     page.wait_for_function(
-        "() => { const el = document.querySelector('.jp-Notebook-ExecutionIndicator');"
-        " const idle = el && el.dataset.status === 'idle';"
-        " window.__idleSince = idle ? (window.__idleSince || Date.now()) : 0;"
-        " return idle && Date.now() - window.__idleSince > 3000; }",
+        "() => { const prompts = Array.from(document.querySelectorAll("
+        "'.jp-CodeCell .jp-InputArea-prompt'));"
+        " const el = document.querySelector('.jp-Notebook-ExecutionIndicator');"
+        " return prompts.length > 0 && el && el.dataset.status === 'idle'"
+        " && prompts.every(p => /\\[\\d+\\]/.test(p.textContent)); }",
         polling=250,
-        timeout=180_000,
+        timeout=240_000,
     )
 
 
@@ -46,10 +51,15 @@ def error_outputs(page) -> list[str]:
 
 
 @pytest.fixture
-def page(browser):
+def page(browser, request, tmp_path):
     context = browser.new_context(viewport={"width": 1400, "height": 1000})
     page = context.new_page()
     yield page
+    report = getattr(request.node, "report_call", None)
+    if report is not None and report.failed:
+        shot = tmp_path / "failure.png"
+        page.screenshot(path=str(shot), full_page=True)
+        print(f"screenshot of the failure: {shot}")
     context.close()
 
 
@@ -69,6 +79,7 @@ def test_moving_a_slider_redraws_its_figure(page, lab_url, lab_root, notebook, l
     labelled = page.locator(".widget-slider").filter(
         has=page.locator(".widget-label", has_text=re.compile(f"^{re.escape(label)}$"))
     )
+    labelled.first.wait_for(state="attached", timeout=60_000)
     cell = page.locator(".jp-Cell").filter(has=labelled.first).first
     cell.scroll_into_view_if_needed()
     images = cell.locator(".jp-OutputArea-output img")
