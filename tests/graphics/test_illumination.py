@@ -272,20 +272,11 @@ def test_material_rejects_bad_values():
 # --- shade -------------------------------------------------------------------------------------
 
 
-def test_shade_agrees_with_phong_intensity_summed_over_lights():
-    rng = np.random.default_rng(0)
-    points = rng.normal(size=(30, 3))
-    normals = rng.normal(size=(30, 3))
-    eye = np.array([0.0, 0.0, 8.0])
-    lights = [
-        Light([3.0, 4.0, 5.0], ambient=0.05, diffuse=[0.4, 0.2, 0.1], attenuation=(0.5, 0.1, 0.02)),
-        Light([-4.0, 1.0, 2.0], ambient=[0.0, 0.05, 0.0], specular=0.3),
-    ]
-    material = Material(ka=0.3, kd=[0.5, 0.4, 0.3], ks=0.4, shininess=20.0, ke=[0.02, 0.0, 0.0])
-    expected = np.broadcast_to(material.ke, (30, 3)).copy()
+def summed_phong(points, normals, eye, lights, material):
+    """shade() from its definition: ke plus phong_intensity per light, clipped."""
+    expected = np.broadcast_to(material.ke, points.shape).copy()
     for light in lights:
         to_light = light.position - points
-        f_att = attenuation(np.linalg.norm(to_light, axis=1), *light.attenuation)
         expected += phong_intensity(
             normals,
             to_light,
@@ -297,10 +288,24 @@ def test_shade_agrees_with_phong_intensity_summed_over_lights():
             material.kd,
             material.ks,
             material.shininess,
-            f_att=f_att,
+            f_att=attenuation(np.linalg.norm(to_light, axis=1), *light.attenuation),
         )
+    return np.clip(expected, 0.0, 1.0)
+
+
+def test_shade_agrees_with_phong_intensity_summed_over_lights():
+    rng = np.random.default_rng(0)
+    points = rng.normal(size=(30, 3))
+    normals = rng.normal(size=(30, 3))
+    eye = np.array([0.0, 0.0, 8.0])
+    lights = [
+        Light([3.0, 4.0, 5.0], ambient=0.05, diffuse=[0.4, 0.2, 0.1], attenuation=(0.5, 0.1, 0.02)),
+        Light([-4.0, 1.0, 2.0], ambient=[0.0, 0.05, 0.0], specular=0.3),
+    ]
+    material = Material(ka=0.3, kd=[0.5, 0.4, 0.3], ks=0.4, shininess=20.0, ke=[0.02, 0.0, 0.0])
+    expected = summed_phong(points, normals, eye, lights, material)
     ours = shade(points, normals, eye, lights, material)
-    np.testing.assert_allclose(ours, np.clip(expected, 0, 1), atol=1e-14)
+    np.testing.assert_allclose(ours, expected, atol=1e-14)
 
 
 def test_shade_light_above_by_hand_with_inverse_square_attenuation():
@@ -357,27 +362,6 @@ def test_light_does_not_freeze_the_callers_array():
 
 
 # --- shade on many points ------------------------------------------------------------------
-
-
-def summed_phong(points, normals, eye, lights, material):
-    """shade() from its definition: ke plus phong_intensity per light, clipped."""
-    expected = np.broadcast_to(material.ke, points.shape).copy()
-    for light in lights:
-        to_light = light.position - points
-        expected += phong_intensity(
-            normals,
-            to_light,
-            eye - points,
-            light.ambient,
-            light.diffuse,
-            light.specular,
-            material.ka,
-            material.kd,
-            material.ks,
-            material.shininess,
-            f_att=attenuation(np.linalg.norm(to_light, axis=1), *light.attenuation),
-        )
-    return np.clip(expected, 0.0, 1.0)
 
 
 def test_shade_agrees_with_phong_intensity_over_many_points_in_any_memory_layout():
