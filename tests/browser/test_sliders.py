@@ -12,6 +12,7 @@ import shutil
 from pathlib import Path
 
 import pytest
+from playwright.sync_api import TimeoutError as PlaywrightTimeout
 
 pytestmark = pytest.mark.slow
 
@@ -28,8 +29,18 @@ def open_and_run_all(page, url: str, notebook: str) -> None:
     dialog = page.locator(".jp-Dialog", has_text="Select Kernel")
     if dialog.count():
         dialog.locator("button", has_text="Select").click()
-    page.locator(".lm-MenuBar-itemLabel", has_text="Run").first.click()
-    page.locator(".lm-Menu-itemLabel", has_text="Run All Cells").first.click()
+    # On a cold start the kernel may report idle before it takes requests, and a Run All
+    # sent then runs nothing: send it again until some cell starts.
+    started = "() => Array.from(document.querySelectorAll('.jp-CodeCell .jp-InputArea-prompt'))"
+    started += ".some(p => /\\[(\\*|\\d+)\\]/.test(p.textContent))"
+    for _attempt in range(5):
+        page.locator(".lm-MenuBar-itemLabel", has_text="Run").first.click()
+        page.locator(".lm-Menu-itemLabel", has_text="Run All Cells").first.click()
+        try:
+            page.wait_for_function(started, polling=250, timeout=20_000)
+            break
+        except PlaywrightTimeout:
+            continue
     # Done when every code cell shows an execution count (none "[ ]" or "[*]") and the
     # kernel is idle; every cell is in the page (the harness turns windowing off).
     page.wait_for_function(
