@@ -19,21 +19,28 @@ pytestmark = pytest.mark.slow
 ROOT = Path(__file__).resolve().parents[2]
 
 
-def open_and_run_all(page, url: str, notebook: str) -> None:
-    # A workspace of its own, reset, so no notebook of an earlier test is restored beside it.
-    workspace = re.sub(r"\W", "-", notebook)
-    page.goto(f"{url}/lab/workspaces/{workspace}/tree/{notebook}?reset")
+def _load(page, url: str) -> None:
+    page.goto(url)
     page.wait_for_selector(".jp-Notebook", timeout=60_000)
     page.wait_for_selector(".jp-Notebook-ExecutionIndicator[data-status='idle']", timeout=60_000)
     # Should JupyterLab still ask which kernel to start, take the notebook's own.
     dialog = page.locator(".jp-Dialog", has_text="Select Kernel")
     if dialog.count():
         dialog.locator("button", has_text="Select").click()
-    # On a cold start the kernel may report idle before it takes requests, and a Run All
-    # sent then runs nothing: send it again until some cell starts.
+
+
+def open_and_run_all(page, url: str, notebook: str) -> None:
+    # A workspace of its own, reset, so no notebook of an earlier test is restored beside it.
+    workspace = re.sub(r"\W", "-", notebook)
+    address = f"{url}/lab/workspaces/{workspace}/tree/{notebook}"
+    _load(page, f"{address}?reset")
+    # On a cold start (the first notebook a fresh machine opens) the page may show an
+    # idle kernel that runs nothing: send Run All again, and then reload the page.
     started = "() => Array.from(document.querySelectorAll('.jp-CodeCell .jp-InputArea-prompt'))"
     started += ".some(p => /\\[(\\*|\\d+)\\]/.test(p.textContent))"
-    for _attempt in range(5):
+    for attempt in range(6):
+        if attempt in (2, 4):
+            _load(page, address)
         page.locator(".lm-MenuBar-itemLabel", has_text="Run").first.click()
         page.locator(".lm-Menu-itemLabel", has_text="Run All Cells").first.click()
         try:
