@@ -11,15 +11,24 @@ from typing import Any
 import numpy as np
 
 MAX_REPR = 400
+DISPLAY_ATOL = 1e-9
+MAX_PICTURE = 256
 
 
 def short_repr(value: Any, limit: int = MAX_REPR) -> str:
     """A one-glance repr: arrays summarized past 30 entries, text cut at ``limit``.
 
+    Floats are shown as a learner reads them: an entry within ``DISPLAY_ATOL``
+    of zero (relative to the array's largest entry, when that is above 1) shows
+    as ``0.``, so the rounding noise of ``cos(pi / 2)`` neither stands where 0 is
+    expected nor pushes the whole array into scientific notation.
+
     Examples
     --------
     >>> short_repr(np.eye(2))
     'array([[1., 0.],\\n       [0., 1.]])'
+    >>> short_repr(np.array([[np.cos(np.pi / 2), -1.0], [1.0, -1e-17]]))
+    'array([[ 0., -1.],\\n       [ 1.,  0.]])'
     >>> short_repr("x" * 10, limit=6)
     "'xxxx…"
     """
@@ -47,6 +56,11 @@ def short_repr(value: Any, limit: int = MAX_REPR) -> str:
 @functools.lru_cache(maxsize=4096)
 def _array_repr(dtype: str, shape: tuple[int, ...], data: bytes) -> str:
     array = np.frombuffer(data, dtype=dtype).reshape(shape)
+    if array.dtype.kind == "f" and array.size:
+        finite = np.abs(array[np.isfinite(array)])
+        scale = max(1.0, float(finite.max())) if finite.size else 1.0
+        with np.errstate(invalid="ignore"):
+            array = np.where(np.abs(array) <= DISPLAY_ATOL * scale, 0.0, array).astype(array.dtype)
     with np.printoptions(threshold=30, edgeitems=3, precision=6):
         return repr(array)
 
@@ -83,22 +97,56 @@ def _displayable(image: np.ndarray, lo: float | None = None, hi: float | None = 
     return np.clip(out, 0.0, 1.0)
 
 
+def downscale(image: np.ndarray, *, limit: int = MAX_PICTURE, pool: bool = False) -> np.ndarray:
+    """At most ``limit`` pixels on a side: every k-th pixel (nearest neighbour, crisp).
+
+    With ``pool=True`` each kept pixel is the largest of its k×k block instead, so
+    a picture of differences keeps a single wrong pixel visible.
+
+    Examples
+    --------
+    >>> downscale(np.zeros((1000, 600)), limit=256).shape
+    (250, 150)
+    >>> wrong = np.zeros((8, 8))
+    >>> wrong[3, 5] = 1.0
+    >>> downscale(wrong, limit=2, pool=True)
+    array([[0., 1.],
+           [0., 0.]])
+    """
+    if limit < 1:
+        raise ValueError(f"limit must be at least 1; got {limit}")
+    height, width = image.shape[:2]
+    step = -(-max(height, width) // limit)
+    if step <= 1:
+        return image
+    if not pool:
+        return image[::step, ::step]
+    rows, cols = -(-height // step), -(-width // step)
+    padded = np.full((rows * step, cols * step, *image.shape[2:]), -np.inf)
+    padded[:height, :width] = image
+    blocks = padded.reshape(rows, step, cols, step, *image.shape[2:])
+    return blocks.max(axis=(1, 3))
+
+
 def png_uri(image: np.ndarray, *, lo: float | None = None, hi: float | None = None) -> str:
-    """A ``data:image/png;base64,...`` URI of an image array (grey for (H, W))."""
-    import matplotlib
+    """A ``data:image/png;base64,...`` URI of an image array (grey for (H, W)).
 
-    matplotlib.use("Agg", force=False)
-    from matplotlib import pyplot as plt
+    The picture is at most ``MAX_PICTURE`` pixels on a side (nearest neighbour)
+    and small ones are enlarged to about 96 pixels. It is encoded without
+    pyplot and without touching matplotlib's backend, so a notebook's inline
+    figures keep working after a ``check()`` that shows pictures.
+    """
+    from matplotlib import image as mpimage
 
-    data = _displayable(image, lo, hi)
+    data = _displayable(downscale(np.asarray(image)), lo, hi)
     scale = max(1, 96 // max(data.shape[:2]))
     if scale > 1:
         data = np.repeat(np.repeat(data, scale, axis=0), scale, axis=1)
     buffer = io.BytesIO()
     if data.ndim == 2:
-        plt.imsave(buffer, data, format="png", cmap="gray", vmin=0.0, vmax=1.0)
+        mpimage.imsave(buffer, data, format="png", cmap="gray", vmin=0.0, vmax=1.0)
     else:
-        plt.imsave(buffer, data[..., :3], format="png")
+        mpimage.imsave(buffer, data[..., :3], format="png")
     return "data:image/png;base64," + base64.b64encode(buffer.getvalue()).decode("ascii")
 
 
@@ -117,5 +165,7 @@ def images(expected: Any, got: Any) -> dict[str, str] | None:
         diff = np.where(np.isfinite(diff), diff, 1.0)
         if diff.ndim == 3:
             diff = diff.max(axis=2)
+        # Pool before png_uri subsamples, so no wrong pixel drops out of the picture.
+        diff = downscale(diff, pool=True)
         out["difference"] = png_uri(diff, lo=0.0, hi=max(float(diff.max()), 1e-12))
     return out or None
