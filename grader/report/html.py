@@ -5,7 +5,7 @@ from __future__ import annotations
 import html
 from collections.abc import Sequence
 
-from grader.report.text import number
+from grader.report.text import number, points_and_cases
 from grader.results import CaseResult, QuestionResult, SubmissionResult
 
 STYLE = """
@@ -21,14 +21,47 @@ tr.pass td.verdict { color: #1a7f37; font-weight: bold; }
 tr.fail td.verdict { color: #cf222e; font-weight: bold; }
 figure.grader { display: inline-block; margin: 0 1em 0 0; text-align: center; }
 figure.grader img { image-rendering: pixelated; border: 1px solid #ccc; max-width: 256px; }
+tr.pass { background: #e6f4ea; }
+tr.fail { background: #fdecea; }
 .grader-warning { color: #9a6700; }
 .grader-withheld { color: #666; font-style: italic; }
 .grader-error { color: #cf222e; font-weight: bold; }
 """
 
 
+# Inline styles, because a check() table is shown by JupyterLab without the page's <style>:
+# its own rules right-align cells, stripe every other row, fix the table's layout and let a
+# <pre> break anywhere ("-1." / "000000e+00"). Inline styles override all of those.
+_TABLE = "border-collapse: collapse; table-layout: auto; margin: 0.5em 0 1em;"
+_CELL = (
+    "border: 1px solid #ccc; padding: 4px 8px; vertical-align: top; text-align: left;"
+    " white-space: normal;"
+)
+_HEAD = _CELL + " background: #f3f3f3; font-weight: bold;"
+_PRE = (
+    "margin: 0; white-space: pre; word-break: normal; overflow-wrap: normal;"
+    " background: transparent; font-size: 90%;"
+)
+_FIGURE = "display: inline-block; margin: 0 1em 0 0; text-align: center;"
+_IMAGE = "image-rendering: pixelated; border: 1px solid #ccc; max-width: 256px;"
+_ROW = {True: "background: #e6f4ea;", False: "background: #fdecea;"}
+_VERDICT = {
+    True: "color: #1a7f37; font-weight: bold; white-space: nowrap;",
+    False: "color: #cf222e; font-weight: bold; white-space: nowrap;",
+}
+
+
 def _pre(text: str | None) -> str:
-    return "" if text is None else f"<pre>{html.escape(text)}</pre>"
+    return "" if text is None else f'<pre style="{_PRE}">{html.escape(text)}</pre>'
+
+
+def _td(content: str, style: str = "", **attributes: str) -> str:
+    extra = "".join(f' {key}="{value}"' for key, value in attributes.items())
+    return f'<td style="{_CELL} {style}"{extra}>{content}</td>'
+
+
+def _tr(passed: bool, cells: str) -> str:
+    return f'<tr class="{"pass" if passed else "fail"}" style="{_ROW[passed]}">{cells}</tr>'
 
 
 def _pictures(case: CaseResult) -> str:
@@ -36,8 +69,8 @@ def _pictures(case: CaseResult) -> str:
         return ""
     labels = {"got": "yours", "expected": "reference", "difference": "difference"}
     figures = [
-        f'<figure class="grader"><img src="{case.images[key]}" alt="{label}">'
-        f"<figcaption>{label}</figcaption></figure>"
+        f'<figure class="grader" style="{_FIGURE}"><img src="{case.images[key]}" alt="{label}"'
+        f' style="{_IMAGE}"><figcaption>{label}</figcaption></figure>'
         for key, label in labels.items()
         if key in case.images
     ]
@@ -58,17 +91,22 @@ def question_table(result: QuestionResult, *, heading: bool = True, hidden: str 
     """
     rows = []
     for case in result.cases:
-        verdict = "✓ pass" if case.passed else "✗ fail"
+        passed = case.passed
+        verdict = _td("✓ pass" if passed else "✗ fail", _VERDICT[passed], **{"class": "verdict"})
         if hidden == "summary" and not case.public:
             rows.append(
-                f'<tr class="{"pass" if case.passed else "fail"}">'
-                f"<td>{html.escape(case.case)} <small>(hidden)</small></td>"
-                f'<td colspan="3">{_WITHHELD}</td><td class="verdict">{verdict}</td></tr>'
+                _tr(
+                    passed,
+                    _td(f"{html.escape(case.case)} <small>(hidden)</small>")
+                    + _td(_WITHHELD, colspan="3")
+                    + verdict,
+                )
             )
             continue
         got = _pre(case.got)
-        if not case.passed:
-            got += f'<div class="grader-message">{html.escape(case.message)}</div>'
+        if not passed:
+            got += '<div class="grader-message" style="color: #cf222e; margin-top: 4px;">'
+            got += f"{html.escape(case.message)}</div>"
             got += _pictures(case)
             if case.output:
                 got += f"<details><summary>printed</summary>{_pre(case.output)}</details>"
@@ -77,23 +115,20 @@ def question_table(result: QuestionResult, *, heading: bool = True, hidden: str 
         expected = (
             _pre(case.expected)
             if case.expected is not None
-            else ("" if not case.passed else "(matches)")
+            else ("" if not passed else "(matches)")
         )
+        name = html.escape(case.case) + ("" if case.public else " <small>(hidden)</small>")
         rows.append(
-            f'<tr class="{"pass" if case.passed else "fail"}">'
-            f"<td>{html.escape(case.case)}{'' if case.public else ' <small>(hidden)</small>'}</td>"
-            f"<td>{_pre(case.input)}</td><td>{expected}</td><td>{got}</td>"
-            f'<td class="verdict">{verdict}</td></tr>'
+            _tr(passed, _td(name) + _td(_pre(case.input)) + _td(expected) + _td(got) + verdict)
         )
     title = (
-        f"<h3>{html.escape(result.question)}: {number(result.score)} / {number(result.points)}"
-        f" <small>({result.passed} of {len(result.cases)} cases passed)</small></h3>"
-        if heading
-        else ""
+        f"<h3>{html.escape(result.question)}: {points_and_cases(result)}</h3>" if heading else ""
     )
+    labels = ("case", "input", "expected", "got", "pass")
+    head = "".join(f'<th style="{_HEAD}">{label}</th>' for label in labels)
     return (
-        f'{title}<table class="grader"><tr><th>case</th><th>input</th><th>expected</th>'
-        f"<th>got</th><th>pass</th></tr>{''.join(rows)}</table>"
+        f'{title}<table class="grader" style="{_TABLE}"><thead><tr>{head}</tr></thead>'
+        f"<tbody>{''.join(rows)}</tbody></table>"
     )
 
 

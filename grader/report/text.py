@@ -17,12 +17,29 @@ def number(x: float) -> str:
     return "0" if text in ("-0", "") else text
 
 
+def points_and_cases(result: QuestionResult) -> str:
+    """``0 of 3 points, 0 of 2 cases``: points first, cases after, never mixed.
+
+    Examples
+    --------
+    >>> from grader.results import CaseResult, QuestionResult
+    >>> cases = [CaseResult("f", "a", True, 0.0, 0.0), CaseResult("f", "b", False, 0.0, 0.0)]
+    >>> points_and_cases(QuestionResult("f", 3.0, cases))
+    '1.5 of 3 points, 1 of 2 cases'
+    >>> points_and_cases(QuestionResult("f", 1.0, cases[:1]))
+    '1 of 1 point, 1 of 1 case'
+    """
+    cases = len(result.cases)
+    return (
+        f"{number(result.score)} of {number(result.points)} "
+        f"point{'' if result.points == 1 else 's'}, "
+        f"{result.passed} of {cases} case{'' if cases == 1 else 's'}"
+    )
+
+
 def question_text(result: QuestionResult, *, indent: str = "") -> str:
     """A question's score and one line per case (✓ / ✗, the call and what was wrong)."""
-    lines = [
-        f"{indent}{result.question}: {number(result.score)} / {number(result.points)} "
-        f"({result.passed} of {len(result.cases)} cases passed)"
-    ]
+    lines = [f"{indent}{result.question}: {points_and_cases(result)}"]
     for case in result.cases:
         mark = "✓" if case.passed else "✗"
         call = f" {case.input}" if case.input else ""

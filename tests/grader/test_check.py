@@ -55,10 +55,10 @@ def test_check_rejects_what_is_neither_name_nor_function():
 def test_the_result_shows_as_an_html_table_and_as_text():
     result = check("double", {"double": lambda x: -2 * x}, suites_dir=SUITES, display=False)
     page = result._repr_html_()
-    assert "<table" in page and "<th>input</th>" in page and "✗ fail" in page
+    assert "<table" in page and ">input</th>" in page and "✗ fail" in page
     assert "double(1.0)" in page
     text = str(result)
-    assert text.startswith("double: 0 / 1 (0 of 2 cases passed)")
+    assert text.startswith("double: 0 of 1 point, 0 of 2 cases")
     assert "expected: 2.0" in text
 
 
@@ -73,7 +73,7 @@ def test_an_image_answer_shows_both_pictures_in_the_table():
 def test_display_prints_outside_ipython(monkeypatch, capsys):
     monkeypatch.setattr(IPython, "get_ipython", lambda: None)
     check("double", vars(ref), suites_dir=SUITES)
-    assert "double: 1 / 1" in capsys.readouterr().out
+    assert "double: 1 of 1 point, 2 of 2 cases" in capsys.readouterr().out
 
 
 def test_namespace_submission_passes_values_through_the_wire():
@@ -129,7 +129,7 @@ def test_in_a_notebook_the_table_shows_once_even_as_the_last_line(monkeypatch):
     Shell.execution_count = 8
     result._ipython_display_()  # `result` on a later line: shown
     assert len(shown) == 2
-    assert repr(result).startswith("double: 1 / 1")
+    assert repr(result).startswith("double: 1 of 1 point")
 
 
 @pytest.mark.slow
@@ -149,7 +149,7 @@ def test_check_in_a_real_kernel_shows_one_html_table(tmp_path):
     client.execute()
     outputs = node.cells[1].outputs
     assert [o.output_type for o in outputs] == ["display_data"]
-    assert "double: 1 / 1" in outputs[0].data["text/html"]
+    assert "double: 1 of 1 point" in outputs[0].data["text/html"]
 
 
 def test_a_matching_picture_is_shown_too():

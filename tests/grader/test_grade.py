@@ -116,7 +116,7 @@ def test_the_html_page_shows_expected_and_got_and_pictures(graded):
     out, _ = graded
     page = (out / "bob.html").read_text()
     assert page.startswith("<!DOCTYPE html>")
-    assert "gradient: 0 / 1" in page
+    assert "gradient: 0 of 1 point" in page
     assert page.count("data:image/png;base64,") == 3
     assert "yours" in page and "reference" in page and "difference" in page
 

@@ -1,5 +1,7 @@
 """Exporters: they read results and nothing else."""
 
+import re
+
 import numpy as np
 
 from grader import render
@@ -41,7 +43,11 @@ def test_html_escapes_everything_the_learner_controls():
 
 def test_html_marks_hidden_cases_and_shows_warnings():
     page = html_report.page("alice", [_result()])
-    assert "(hidden)" in page and "cell 1 raised X" in page and "f: 1 / 2" in page
+    assert (
+        "(hidden)" in page
+        and "cell 1 raised X" in page
+        and "f: 1 of 2 points, 1 of 2 cases" in page
+    )
 
 
 def test_text_summary_lists_failures_with_expected_and_got():
@@ -65,3 +71,24 @@ def test_short_repr_summarizes_large_arrays_and_nested_data():
     assert "..." in render.short_repr(np.arange(1000))
     assert len(render.short_repr(list(range(1000)))) < 100
     assert render.call_repr("f", (1.0, np.eye(2)), {"k": "v"}).startswith("f(1.0, array(")
+
+
+def test_a_question_table_colours_pass_and_fail_rows_apart_without_the_pages_style():
+    table = html_report.question_table(_result().questions[0])
+    rows = re.findall(r'<tr class="(pass|fail)" style="([^"]*)"', table)
+    assert [kind for kind, _ in rows] == ["pass", "fail"]
+    assert rows[0][1] != rows[1][1] and all("background" in style for _, style in rows)
+
+
+def test_a_question_table_never_breaks_a_number_in_the_middle():
+    table = html_report.question_table(_result().questions[0])
+    styles = re.findall(r'<pre style="([^"]*)"', table)
+    assert styles and all("white-space: pre;" in s and "word-break: normal;" in s for s in styles)
+    assert 'style="border-collapse: collapse; table-layout: auto;' in table
+
+
+def test_the_headers_say_points_then_cases():
+    result = _result()
+    table = html_report.question_table(result.questions[0])
+    assert "<h3>f: 1 of 2 points, 1 of 2 cases</h3>" in table
+    assert submission_text(result).splitlines()[2] == "  f: 1 of 2 points, 1 of 2 cases"
