@@ -76,7 +76,8 @@ def attempt(function: Callable[..., Any], *args: Any, **kwargs: Any) -> Any:
     >>> def rotation_2d(theta):
     ...     raise NotImplementedError("write rotation_2d")
     >>> attempt(rotation_2d, 0.5) is None
-    rotation_2d is not implemented yet: fill in its cell above and run it.
+    rotation_2d is not implemented yet: write it in its cell above and run that cell, then
+    move a slider here or run this cell again.
     True
     >>> attempt(abs, -2)
     2
@@ -85,7 +86,10 @@ def attempt(function: Callable[..., Any], *args: Any, **kwargs: Any) -> Any:
     try:
         return function(*args, **kwargs)
     except NotImplementedError:
-        note(f"{name} is not implemented yet: fill in its cell above and run it.")
+        note(
+            f"{name} is not implemented yet: write it in its cell above and run that cell,"
+            " then move a slider here or run this cell again."
+        )
     except Exception as error:  # noqa: BLE001 - any learner bug must leave the demo standing
         note(f"{name} raised {type(error).__name__}: {error}", error=True)
     return None
