@@ -13,11 +13,13 @@ from __future__ import annotations
 import os
 import sys
 from collections.abc import Callable, Mapping
+from dataclasses import replace
+from pathlib import Path
 from typing import Any
 
 from grader import wire
-from grader.errors import SubmissionError
-from grader.results import QuestionResult
+from grader.errors import SubmissionError, exception_names
+from grader.results import QuestionResult, SubmissionResult
 from grader.submission import Submission
 
 
@@ -57,6 +59,7 @@ class NamespaceSubmission(Submission):
                 "raised",
                 f"{name} raised {type(exc).__name__}: {str(exc)[:300]}",
                 exc_type=type(exc).__name__,
+                exc_mro=exception_names(type(exc)),
             ) from None
         try:
             return wire.roundtrip(value)
@@ -195,12 +198,63 @@ def _show(outcome: CheckResult) -> None:
         outcome._shown_in = shell.execution_count
 
 
-def main(notebook: str, *, timeout: float | None = None, suites_dir: str | None = None) -> int:
-    """``grader check NOTEBOOK``: grade one notebook in the sandbox and print a summary."""
+def public_only(result: SubmissionResult) -> tuple[SubmissionResult, int]:
+    """The result with its public cases only (scored on those), and how many were left out.
+
+    Examples
+    --------
+    >>> from grader.results import CaseResult, QuestionResult, SubmissionResult
+    >>> cases = [CaseResult("f", "a", True, 1.0, 1.0, public=True),
+    ...          CaseResult("f", "b", False, 0.0, 1.0)]
+    >>> result = SubmissionResult("s", questions=[QuestionResult("f", 2.0, cases)])
+    >>> shown, left_out = public_only(result)
+    >>> [c.case for c in shown.cases], left_out, shown.total
+    (['a'], 1, 2.0)
+    """
+    questions = []
+    left_out = 0
+    for question in result.questions:
+        cases = [c for c in question.cases if c.public]
+        left_out += len(question.cases) - len(cases)
+        share = question.points / len(cases) if cases else 0.0
+        cases = [replace(c, max_points=share, points=share if c.passed else 0.0) for c in cases]
+        questions.append(QuestionResult(question.question, question.points, cases))
+    return replace(result, questions=questions), left_out
+
+
+def main(
+    notebook: str,
+    *,
+    timeout: float | None = None,
+    suites_dir: str | None = None,
+    secret_file: str | os.PathLike[str] | None = None,
+) -> int:
+    """``grader check NOTEBOOK``: grade one notebook in the sandbox and print a summary.
+
+    Only the public cases are shown (and scored), as ``check()`` shows them in
+    the notebook, unless the instructor's secret is given (``secret_file``, or
+    ``$GRADER_SECRET`` / ``$GRADER_SECRET_FILE``): then every case, the hidden
+    ones drawn from it.
+    """
+    from grader import hidden
     from grader.grade import grade_one
     from grader.report.text import submission_text
 
-    result = grade_one(notebook, timeout=timeout, suites_dir=suites_dir)
+    if secret_file is not None:
+        # Checked here, so that a wrong path is an error, not a development seed.
+        hidden.read_secret_file(secret_file)
+        os.environ[hidden.SECRET_FILE_ENV] = str(Path(secret_file).resolve())
+    with_secret = hidden.secret() is not None
+    hide = [str(Path(secret_file).resolve())] if secret_file is not None else []
+    result = grade_one(notebook, timeout=timeout, suites_dir=suites_dir, hide=hide)
+    left_out = 0
+    if not with_secret:
+        result, left_out = public_only(result)
     print(submission_text(result))
+    if left_out:
+        print(
+            f"({left_out} hidden case{'s' if left_out != 1 else ''} not shown: they are graded "
+            "with the instructor's secret)"
+        )
     sys.stdout.flush()
     return 1 if result.error else 0

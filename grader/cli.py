@@ -30,7 +30,7 @@ def _grade(args: argparse.Namespace) -> int:
 def _check(args: argparse.Namespace) -> int:
     from grader.check import main
 
-    return main(args.notebook, timeout=args.timeout)
+    return main(args.notebook, timeout=args.timeout, secret_file=args.secret_file)
 
 
 def _release(args: argparse.Namespace) -> int:
@@ -51,8 +51,20 @@ def _release(args: argparse.Namespace) -> int:
 def _gradescope(args: argparse.Namespace) -> int:
     from grader.gradescope import main
 
-    path = main(args.out, timeout=args.timeout)
+    try:
+        path = main(
+            args.out, timeout=args.timeout, notebook=args.notebook, secret_file=args.secret_file
+        )
+    except ValueError as exc:
+        print(f"grader gradescope: error: {exc}", file=sys.stderr)
+        return 2
     print(f"wrote {path}")
+    if args.secret_file is None:
+        print(
+            "grader gradescope: a new secret was drawn for the hidden cases; pass "
+            "--secret-file FILE to draw the same hidden cases in every build",
+            file=sys.stderr,
+        )
     return 0
 
 
@@ -107,11 +119,21 @@ def build_parser() -> argparse.ArgumentParser:
     check = verbs.add_parser(
         "check",
         help="grade one notebook and print the result for its learner",
-        description="Run every question of one notebook (in the sandbox) and print a summary.",
+        description=(
+            "Run one notebook's public cases (in the sandbox) and print a summary, as check() "
+            "does in the notebook. The hidden cases are graded and shown only with the "
+            "instructor's secret (--secret-file, or $GRADER_SECRET / $GRADER_SECRET_FILE)."
+        ),
     )
     check.add_argument("notebook", metavar="NOTEBOOK", help="a .ipynb file")
     check.add_argument(
         "--timeout", type=float, default=10.0, metavar="S", help="per call (default 10)"
+    )
+    check.add_argument(
+        "--secret-file",
+        default=None,
+        metavar="FILE",
+        help="the instructor's secret: also run and show every hidden case, drawn from it",
     )
     check.set_defaults(run=_check)
 
@@ -132,15 +154,29 @@ def build_parser() -> argparse.ArgumentParser:
         "gradescope",
         help="build a Gradescope autograder zip",
         description=(
-            "Write a Gradescope autograder: a zip with setup.sh (installs bubblewrap and this "
-            "course from an sdist built now) and run_autograder (grades "
-            "/autograder/submission/*.ipynb into /autograder/results/results.json)."
+            "Write a Gradescope autograder: a zip with setup.sh (installs bubblewrap and a wheel "
+            "of this installed course, then prints which sandbox works there), run_autograder "
+            "(grades /autograder/submission/*.ipynb into /autograder/results/results.json, one "
+            "test per question; questions with hidden cases, and the total, show once grades are "
+            "published) and the secret the hidden cases are drawn from."
         ),
     )
     gradescope.add_argument(
         "--out", default="autograder.zip", metavar="ZIP", help="default autograder.zip"
     )
     gradescope.add_argument("--timeout", type=float, default=10.0, metavar="S", help="per call")
+    gradescope.add_argument(
+        "--notebook",
+        default=None,
+        metavar="NN_name",
+        help="grade this notebook only (other uploaded notebooks are ignored, and said so)",
+    )
+    gradescope.add_argument(
+        "--secret-file",
+        default=None,
+        metavar="FILE",
+        help="the hidden cases' secret, kept outside the course (default: a new random one)",
+    )
     gradescope.set_defaults(run=_gradescope)
     return parser
 

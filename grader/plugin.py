@@ -11,6 +11,7 @@ from __future__ import annotations
 import contextlib
 import io
 import os
+import re
 import sys
 import tempfile
 from collections.abc import Iterable
@@ -121,6 +122,8 @@ class GraderPlugin:
         self.errors: list[str] = []
         self.warnings: list[str] = []
         self.interrupted = False
+        # How many of the submission's warnings came before the first hidden case.
+        self.hidden_from: int | None = None
 
     def pytest_keyboard_interrupt(self, excinfo: pytest.ExceptionInfo[BaseException]) -> None:
         # pytest reports collection errors as Session.Interrupted, a KeyboardInterrupt.
@@ -161,8 +164,15 @@ class GraderPlugin:
                 keep.append(item)
         if drop:
             config.hook.pytest_deselected(items=drop)
-        items[:] = keep
+        # Every public case runs before any hidden one: what a learner's code prints or
+        # raises in a public case (shown in full everywhere) was then produced before it
+        # saw any hidden input. The results keep the suite's order (self.items).
         self.items = list(keep)
+        items[:] = sorted(keep, key=lambda item: item.get_closest_marker(PUBLIC_MARK) is None)
+
+    def pytest_runtest_setup(self, item: pytest.Item) -> None:
+        if self.hidden_from is None and item.get_closest_marker(PUBLIC_MARK) is None:
+            self.hidden_from = len(self.submission_object.warnings)
 
     @pytest.fixture
     def submission(self, request: pytest.FixtureRequest) -> Submission:
@@ -282,6 +292,32 @@ def _ini_file() -> str:
     return str(path)
 
 
+# Warnings that only the grader words (a cell number, a question, a time): kept as they are.
+_GRADER_WORDED = re.compile(
+    r"^(cell \d+ did not finish within [\d.]+ s"
+    r"|cell \d+ ended the notebook's process \(it [\w ,-]+\)"
+    r"|question \w+: \w+ timed out after [\d.]+ s)"
+)
+_CELL = re.compile(r"^cell \d+(?:, line \d+)?")
+
+
+def _after_hidden(warning: str) -> str:
+    """A warning raised after hidden cases began, without text the learner's code chose.
+
+    Examples
+    --------
+    >>> _after_hidden("cell 3, line 2 raised ValueError: [0.123, 4.56]")
+    'cell 3, line 2: an error after hidden cases began (its text is withheld)'
+    >>> _after_hidden("question f: f timed out after 2 s; its other cases were not run")
+    'question f: f timed out after 2 s; its other cases were not run'
+    """
+    if _GRADER_WORDED.match(warning):
+        return warning
+    cell = _CELL.match(warning)
+    where = cell.group(0) if cell else "the notebook"
+    return f"{where}: an error after hidden cases began (its text is withheld)"
+
+
 def _forget_module(path: Path) -> None:
     """Drop a suite module (and any of the same name) so each run imports it afresh."""
     for name in list(sys.modules):
@@ -351,7 +387,10 @@ def run_suite(
         code = pytest.main(args, plugins=[plugin])
     if plugin.interrupted:
         raise KeyboardInterrupt
-    result.warnings = list(submission.warnings) + plugin.warnings
+    learner = list(submission.warnings)
+    if plugin.hidden_from is not None:
+        learner[plugin.hidden_from :] = map(_after_hidden, learner[plugin.hidden_from :])
+    result.warnings = learner + plugin.warnings
     if plugin.errors:
         result.error = _first_line("; ".join(plugin.errors), 2000)
     elif code not in (

@@ -13,6 +13,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from grader import hidden
 from grader.compare import assert_close, assert_raises
 from grader.plugin import public, question
 from grader.questions import ATOL, RTOL
@@ -23,8 +24,9 @@ NOTEBOOK = "01_transformations_2d"
 REFERENCE_MODULES = ("graphics.transforms",)
 
 
-def _rng(seed: int) -> np.random.Generator:
-    return np.random.default_rng(1000 + seed)
+def _hidden(key: int) -> np.random.Generator:
+    """Inputs of hidden cases, drawn from the instructor's secret at grading time."""
+    return hidden.rng(NOTEBOOK, key)
 
 
 # --- 2×2 linear maps -----------------------------------------------------------------
@@ -40,6 +42,7 @@ def _rng(seed: int) -> np.random.Generator:
         pytest.param(-1.0, id="negative"),
         pytest.param(7.5, id="more than a turn"),
         pytest.param(2.9, id="obtuse"),
+        pytest.param(_hidden(10).uniform(-7.0, 7.0), id="random"),
     ],
 )
 def test_rotation_2d(submission, theta):
@@ -54,6 +57,7 @@ def test_rotation_2d(submission, theta):
         pytest.param(-1.0, 0.5, id="mirror"),
         pytest.param(0.0, 4.0, id="zero"),
         pytest.param(1.5, 1.5, id="uniform"),
+        pytest.param(*_hidden(11).uniform(-3.0, 3.0, 2), id="random"),
     ],
 )
 def test_scaling_2d(submission, r, s):
@@ -67,6 +71,7 @@ def test_scaling_2d(submission, r, s):
         pytest.param(0.5, 0.0, marks=public, id="x only"),
         pytest.param(0.0, -2.0, id="y only"),
         pytest.param(0.3, 1.7, id="both"),
+        pytest.param(*_hidden(12).uniform(-2.0, 2.0, 2), id="random"),
     ],
 )
 def test_shear_2d(submission, x, y):
@@ -83,7 +88,7 @@ def test_shear_2d(submission, x, y):
         public(np.array([[1.0, 2.0], [3.0, 4.0]]), id="two points"),
         pytest.param(np.array([1.0, 2.0]), id="one point"),
         pytest.param(np.array([[1.0, -2.0, 3.0]]), id="3D"),
-        pytest.param(_rng(0).normal(size=(7, 2)) * 10, id="random 2D"),
+        pytest.param(_hidden(0).normal(size=(7, 2)) * 10, id="random 2D"),
     ],
 )
 def test_to_homogeneous(submission, points):
@@ -98,7 +103,7 @@ def test_to_homogeneous(submission, points):
         pytest.param(np.array([6.0, -3.0, 3.0]), id="one point"),
         pytest.param(np.array([[1.0, 2.0, 3.0, 1.0], [2.0, 4.0, 6.0, -2.0]]), id="3D"),
         pytest.param(
-            np.column_stack([_rng(1).normal(size=(6, 2)), _rng(1).uniform(0.5, 3, 6)]),
+            np.column_stack([_hidden(1).normal(size=(6, 2)), _hidden(1).uniform(0.5, 3, 6)]),
             id="random",
         ),
         pytest.param(np.array([[1.0, 2.0, 1.0], [2.0, 4.0, 1e-3]]), id="small w"),
@@ -128,6 +133,7 @@ def test_from_homogeneous_rejects_w_zero(submission, points):
         pytest.param(2.0, 3.0, marks=public, id="2, 3"),
         pytest.param(-1.5, 0.0, id="x only"),
         pytest.param(0.25, -7.0, id="both"),
+        pytest.param(*_hidden(13).uniform(-10.0, 10.0, 2), id="random"),
     ],
 )
 def test_translation_2d(submission, a, b):
@@ -143,6 +149,9 @@ def test_translation_2d(submission, a, b):
         pytest.param(-2.0, np.array([3.0, -1.0]), id="negative angle"),
         pytest.param(1.1, np.array([-4.0, 2.5]), id="off centre"),
         pytest.param(0.0, np.array([5.0, 5.0]), id="zero angle"),
+        pytest.param(
+            _hidden(14).uniform(-np.pi, np.pi), _hidden(15).uniform(-5.0, 5.0, 2), id="random"
+        ),
     ],
 )
 def test_rotation_about_2d(submission, theta, center):
@@ -174,23 +183,23 @@ def _projective_3x3() -> np.ndarray:
             ref.translation_2d(2.0, 3.0), np.array([[1.0, 1.0]]), marks=public, id="3x3 2D points"
         ),
         pytest.param(
-            ref.rotation_about_2d(0.4, [1.0, 2.0]), _rng(2).normal(size=(6, 2)), id="affine"
+            ref.rotation_about_2d(0.4, [1.0, 2.0]), _hidden(2).normal(size=(6, 2)), id="affine"
         ),
         pytest.param(ref.shear_2d(0.5, 0.25), np.array([3.0, -1.0]), id="one point"),
         pytest.param(_projective_3x3(), np.array([[1.0, 2.0], [3.0, -1.0]]), id="projective"),
         pytest.param(
             ref.compose(ref.translation(1.0, 2.0, 3.0), ref.rotation_z(0.3)),
-            _rng(3).normal(size=(5, 3)),
+            _hidden(3).normal(size=(5, 3)),
             id="4x4 3D points",
         ),
         pytest.param(
             camera.perspective(1.2, 1.5, 0.5, 20.0),
-            _rng(6).normal(size=(5, 3)) - [0.0, 0.0, 4.0],
+            _hidden(6).normal(size=(5, 3)) - [0.0, 0.0, 4.0],
             id="4x4 perspective",
         ),
         pytest.param(
             np.array([[2.0, 1.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 3.0]]),
-            _rng(4).normal(size=(4, 3)),
+            _hidden(4).normal(size=(4, 3)),
             id="3x3 3D points",
         ),
     ],
@@ -220,7 +229,7 @@ def test_apply(submission, matrix, points):
             id="three 4x4",
         ),
         pytest.param(
-            tuple(_rng(5).normal(size=(4, 2, 2))),
+            tuple(_hidden(5).normal(size=(4, 2, 2))),
             id="four random 2x2",
         ),
     ],

@@ -14,6 +14,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from grader import hidden
 from grader.compare import (
     assert_bool_equal,
     assert_close,
@@ -30,8 +31,9 @@ NOTEBOOK = "02_transformations_3d"
 REFERENCE_MODULES = ("graphics.transforms",)
 
 
-def _rng(seed: int) -> np.random.Generator:
-    return np.random.default_rng(2000 + seed)
+def _hidden(key: int) -> np.random.Generator:
+    """Inputs of hidden cases, drawn from the instructor's secret at grading time."""
+    return hidden.rng(NOTEBOOK, key)
 
 
 @question("translation", points=1)
@@ -41,6 +43,7 @@ def _rng(seed: int) -> np.random.Generator:
         pytest.param(1.0, 2.0, 3.0, marks=public, id="1, 2, 3"),
         pytest.param(-0.5, 0.0, 4.0, id="mixed"),
         pytest.param(0.0, -7.0, 0.25, id="y only"),
+        pytest.param(*_hidden(10).uniform(-10.0, 10.0, 3), id="random"),
     ],
 )
 def test_translation(submission, a, b, c):
@@ -54,6 +57,7 @@ def test_translation(submission, a, b, c):
         pytest.param(1.0, 2.0, 3.0, marks=public, id="1, 2, 3"),
         pytest.param(-1.0, 0.5, 2.0, id="mirror"),
         pytest.param(3.0, 3.0, 3.0, id="uniform"),
+        pytest.param(*_hidden(11).uniform(-3.0, 3.0, 3), id="random"),
     ],
 )
 def test_scaling(submission, a, b, c):
@@ -65,6 +69,7 @@ ANGLES = [
     pytest.param(0.3, id="0.3"),
     pytest.param(-2.2, id="negative"),
     pytest.param(4.0, id="past a half turn"),
+    pytest.param(_hidden(12).uniform(-2 * np.pi, 2 * np.pi), id="random"),
 ]
 
 
@@ -94,8 +99,8 @@ def test_rotation_z(submission, theta):
         pytest.param(np.array([0.0, 0.0, 2.0]), 0.3, marks=public, id="long axis"),
         pytest.param(np.array([1.0, 1.0, 1.0]), 2 * np.pi / 3, id="diagonal"),
         pytest.param(np.array([0.0, -3.0, 0.0]), 1.0, id="minus y"),
-        pytest.param(_rng(0).normal(size=3), 0.8, id="random 1"),
-        pytest.param(_rng(1).normal(size=3) * 5, -2.5, id="random 2"),
+        pytest.param(_hidden(0).normal(size=3), 0.8, id="random 1"),
+        pytest.param(_hidden(1).normal(size=3) * 5, -2.5, id="random 2"),
     ],
 )
 def test_rotation_axis_angle(submission, axis, theta):
@@ -108,7 +113,7 @@ def test_rotation_axis_angle(submission, axis, theta):
 
 
 def _random_frame(seed: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    q, _ = np.linalg.qr(_rng(seed).normal(size=(3, 3)))
+    q, _ = np.linalg.qr(_hidden(seed).normal(size=(3, 3)))
     return q[0], q[1], q[2]
 
 
@@ -166,11 +171,11 @@ def test_change_of_basis_rejects(submission, u, v, n):
             ref.compose(ref.translation(3.0, -1.0, 2.0), ref.scaling(1.0, 4.0, 0.5)),
             id="translated scaling",
         ),
-        pytest.param(_rng(4).normal(size=(3, 3)) + 2 * np.eye(3), id="random 3x3"),
+        pytest.param(_hidden(4).normal(size=(3, 3)) + 2 * np.eye(3), id="random 3x3"),
         pytest.param(
             np.vstack(
                 [
-                    np.hstack([_rng(5).normal(size=(3, 3)) + 2 * np.eye(3), np.ones((3, 1))]),
+                    np.hstack([_hidden(5).normal(size=(3, 3)) + 2 * np.eye(3), np.ones((3, 1))]),
                     [[0.0, 0.0, 0.0, 1.0]],
                 ]
             ),
@@ -206,6 +211,13 @@ KIND_MATRICES = [
     ),
     pytest.param(np.array([[1.0, 0.5, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]), id="shear"),
     pytest.param(np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.2, 0.0, 1.0]]), id="2D projective"),
+    pytest.param(
+        ref.compose(
+            ref.translation(*_hidden(13).uniform(-5.0, 5.0, 3)),
+            ref.rotation_axis_angle(_hidden(14).normal(size=3), _hidden(15).uniform(0.1, 3.0)),
+        ),
+        id="random rigid",
+    ),
 ]
 
 

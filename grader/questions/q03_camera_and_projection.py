@@ -19,6 +19,7 @@ import functools
 import numpy as np
 import pytest
 
+from grader import hidden
 from grader.compare import (
     Mismatch,
     assert_close,
@@ -34,8 +35,9 @@ NOTEBOOK = "03_camera_and_projection"
 REFERENCE_MODULES = ("graphics.camera",)
 
 
-def _rng(seed: int) -> np.random.Generator:
-    return np.random.default_rng(3000 + seed)
+def _hidden(key: int) -> np.random.Generator:
+    """Inputs of hidden cases, drawn from the instructor's secret at grading time."""
+    return hidden.rng(NOTEBOOK, key)
 
 
 def _matrix(got, expected):
@@ -73,7 +75,7 @@ def _same_projection(got, expected):
         pytest.param([1.0, 5.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, -1.0], id="from above"),
         pytest.param([0.0, 0.0, 1.0], [0.0, 0.0, 0.0], [0.0, 3.0, 0.0], id="long up"),
         pytest.param([0.0, 0.0, 1.0], [0.0, 0.0, 0.0], [0.3, 1.0, 0.2], id="tilted up"),
-        pytest.param(*(_rng(0).normal(size=(3, 3)) * [4, 1, 1]).tolist(), id="random"),
+        pytest.param(*(_hidden(0).normal(size=(3, 3)) * [4, 1, 1]).tolist(), id="random"),
     ],
 )
 def test_look_at(submission, eye, center, up):
@@ -98,6 +100,13 @@ def test_look_at_rejects_parallel_up(submission, eye, center, up):
         pytest.param(np.pi / 3, 1.0, 0.1, 100.0, id="60 degrees"),
         pytest.param(0.5, 16 / 9, 2.0, 5.0, id="narrow"),
         pytest.param(2.5, 0.75, 0.5, 50.0, id="wide"),
+        pytest.param(
+            _hidden(10).uniform(0.3, 2.5),
+            _hidden(11).uniform(0.5, 2.0),
+            _hidden(12).uniform(0.1, 2.0),
+            _hidden(13).uniform(3.0, 60.0),
+            id="random",
+        ),
     ],
 )
 def test_perspective(submission, fovy, aspect, near, far):
@@ -122,6 +131,9 @@ def test_perspective_rejects(submission, fovy, aspect, near, far):
         pytest.param((-1.0, 1.0, -1.0, 1.0, -1.0, 1.0), id="unit cube"),
         pytest.param((0.0, 640.0, 480.0, 0.0, -1.0, 1.0), id="window"),
         pytest.param((-3.0, 5.0, 2.0, 4.0, 1.0, 7.0), id="off centre"),
+        pytest.param(
+            tuple((_hidden(14).uniform(-5.0, 0.0, 3)[:, None] + [0.0, 6.0]).ravel()), id="random"
+        ),
     ],
 )
 def test_orthographic(submission, bounds):
@@ -137,7 +149,7 @@ def test_orthographic(submission, bounds):
         ),
         pytest.param([1.0, 0.0, -1.0], [0.0, 0.0, 0.0], [0.0, 0.0, 1.0], id="oblique"),
         pytest.param([0.0, 1.0, 0.0], [0.0, 2.0, 0.0], [0.0, 3.0, 0.0], id="long normal"),
-        pytest.param(*_rng(1).normal(size=(3, 3)).tolist(), id="random"),
+        pytest.param(*_hidden(1).normal(size=(3, 3)).tolist(), id="random"),
     ],
 )
 def test_parallel_projection(submission, v, q, n):
@@ -152,7 +164,7 @@ def test_parallel_projection(submission, v, q, n):
         pytest.param([0.0, 0.0, -1.0], [0.0, 0.0, 1.0], marks=public, id="z = -1"),
         pytest.param([0.0, 0.0, -2.0], [0.0, 0.0, -1.0], id="flipped normal"),
         pytest.param([1.0, 2.0, 3.0], [0.5, 0.0, 2.0], id="oblique"),
-        pytest.param(*_rng(2).normal(size=(2, 3)).tolist(), id="random"),
+        pytest.param(*_hidden(2).normal(size=(2, 3)).tolist(), id="random"),
     ],
 )
 def test_perspective_projection(submission, q, n):
@@ -180,6 +192,9 @@ def _pair(got, expected):
         pytest.param(
             np.array([0.0, 100.0, 37.0]), np.array([50.0, 0.0, 99.0]), 100, 100, id="arrays"
         ),
+        pytest.param(
+            _hidden(15).uniform(0, 320, 4), _hidden(16).uniform(0, 200, 4), 320, 200, id="random"
+        ),
     ],
 )
 def test_pixel_to_ndc(submission, px, py, width, height):
@@ -194,6 +209,9 @@ def test_pixel_to_ndc(submission, px, py, width, height):
         pytest.param(-1.0, 1.0, 640, 480, id="top-left corner"),
         pytest.param(0.25, -0.75, 800, 600, id="inside"),
         pytest.param(np.array([-1.0, 0.0, 0.5]), np.array([1.0, -1.0, 0.2]), 64, 32, id="arrays"),
+        pytest.param(
+            _hidden(17).uniform(-1, 1, 5), _hidden(18).uniform(-1, 1, 5), 400, 300, id="random"
+        ),
     ],
 )
 def test_ndc_to_pixel(submission, x, y, width, height):

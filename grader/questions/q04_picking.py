@@ -19,6 +19,7 @@ import functools
 import numpy as np
 import pytest
 
+from grader import hidden
 from grader.compare import (
     assert_close,
     assert_equal_int,
@@ -37,8 +38,9 @@ REFERENCE_MODULES = ("graphics.picking",)
 TOL = dict(atol=1e-8, rtol=1e-8)
 
 
-def _rng(seed: int) -> np.random.Generator:
-    return np.random.default_rng(4000 + seed)
+def _hidden(key: int) -> np.random.Generator:
+    """Inputs of hidden cases, drawn from the instructor's secret at grading time."""
+    return hidden.rng(NOTEBOOK, key)
 
 
 VIEW = camera.look_at([0.0, 0.0, 5.0], [0.0, 0.0, 0.0], [0.0, 1.0, 0.0])
@@ -55,8 +57,8 @@ ORTHO = camera.orthographic(-2.0, 2.0, -1.5, 1.5, 0.5, 20.0)
         pytest.param(np.array([0.0, 0.0, -1.0]), VIEW, PROJECTION, marks=public, id="centre near"),
         pytest.param(np.array([[1.0, 1.0, -1.0]]), VIEW, PROJECTION, marks=public, id="corner"),
         pytest.param(np.array([0.3, -0.4, 1.0]), VIEW, PROJECTION, id="far plane"),
-        pytest.param(_rng(0).uniform(-1, 1, (6, 3)), VIEW_2, PROJECTION_2, id="random"),
-        pytest.param(_rng(1).uniform(-1, 1, (4, 3)), VIEW_2, ORTHO, id="orthographic"),
+        pytest.param(_hidden(0).uniform(-1, 1, (6, 3)), VIEW_2, PROJECTION_2, id="random"),
+        pytest.param(_hidden(1).uniform(-1, 1, (4, 3)), VIEW_2, ORTHO, id="orthographic"),
     ],
 )
 def test_unproject(submission, ndc, view, projection):
@@ -79,6 +81,9 @@ def _ray(got, expected):
         pytest.param(600.5, 20.0, 800, 600, VIEW_2, PROJECTION_2, id="oblique camera"),
         pytest.param(0, 600, 800, 600, VIEW_2, PROJECTION_2, id="bottom-left corner"),
         pytest.param(100, 300, 400, 400, VIEW_2, ORTHO, id="orthographic"),
+        pytest.param(
+            *_hidden(10).uniform(0, [800, 600]), 800, 600, VIEW_2, PROJECTION_2, id="random"
+        ),
     ],
 )
 def test_pick_ray(submission, px, py, width, height, view, projection):
@@ -93,7 +98,7 @@ UNIT = np.array([[[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]])
 
 def _scene(seed: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """A ray from z = 5 towards the origin and 12 triangles around the z axis, some hit."""
-    rng = _rng(seed)
+    rng = _hidden(seed)
     centres = np.column_stack(
         [rng.normal(0, 0.4, 12), rng.normal(0, 0.4, 12), rng.uniform(-4, 3, 12)]
     )

@@ -23,6 +23,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from grader import hidden
 from grader.compare import (
     assert_bool_equal,
     assert_close,
@@ -38,8 +39,9 @@ NOTEBOOK = "05_triangulation_and_barycentric"
 REFERENCE_MODULES = ("graphics.polygons",)
 
 
-def _rng(seed: int) -> np.random.Generator:
-    return np.random.default_rng(5000 + seed)
+def _hidden(key: int) -> np.random.Generator:
+    """Inputs of hidden cases, drawn from the instructor's secret at grading time."""
+    return hidden.rng(NOTEBOOK, key)
 
 
 def _number_or_rows(got, expected):
@@ -61,11 +63,11 @@ C = np.array([0.0, 1.0])
         pytest.param(A, B, C, marks=public, id="counter-clockwise"),
         pytest.param(A, C, B, marks=public, id="clockwise"),
         pytest.param(A, np.array([1.0, 1.0]), np.array([3.0, 3.0]), id="collinear"),
-        pytest.param(*_rng(0).normal(size=(3, 2)) * 10, id="random"),
+        pytest.param(*_hidden(0).normal(size=(3, 2)) * 10, id="random"),
         pytest.param(
             A, np.array([1.0, 1.0]), np.array([[2.0, 2.0], [2.0, 3.0], [3.0, 2.0]]), id="rows of c"
         ),
-        pytest.param(*_rng(1).normal(size=(3, 5, 2)), id="random rows"),
+        pytest.param(*_hidden(1).normal(size=(3, 5, 2)), id="random rows"),
     ],
 )
 def test_ccw(submission, a, b, c):
@@ -74,7 +76,7 @@ def test_ccw(submission, a, b, c):
 
 def _star(seed: int, n: int) -> np.ndarray:
     """A random simple polygon: random radii at sorted angles (star-shaped about 0)."""
-    rng = _rng(seed)
+    rng = _hidden(seed)
     angles = np.sort(rng.uniform(0, 2 * np.pi, n))
     radii = rng.uniform(0.3, 2.0, n)
     return np.column_stack([radii * np.cos(angles), radii * np.sin(angles)])
@@ -158,7 +160,7 @@ TRIANGLE = (np.array([0.0, 0.0]), np.array([2.0, 0.0]), np.array([0.0, 2.0]))
             id="rows",
         ),
         pytest.param(
-            _rng(3).uniform(-0.5, 2.5, (40, 2)), *_rng(4).normal(size=(3, 2)) * 2, id="random"
+            _hidden(3).uniform(-0.5, 2.5, (40, 2)), *_hidden(4).normal(size=(3, 2)) * 2, id="random"
         ),
     ],
 )
@@ -211,11 +213,11 @@ P_CASES = [
         np.array([1.0, 0.0]),
         id="clockwise",
     ),
-    pytest.param(_rng(7).normal(size=(10, 2)), *_rng(8).normal(size=(3, 2)), id="random 1"),
+    pytest.param(_hidden(7).normal(size=(10, 2)), *_hidden(8).normal(size=(3, 2)), id="random 1"),
     pytest.param(
-        _rng(9).normal(size=(10, 2)) * 50, *_rng(10).normal(size=(3, 2)) * 50, id="random 2"
+        _hidden(9).normal(size=(10, 2)) * 50, *_hidden(10).normal(size=(3, 2)) * 50, id="random 2"
     ),
-    pytest.param(_rng(11).normal(size=2), *_rng(12).normal(size=(3, 2)), id="random point"),
+    pytest.param(_hidden(11).normal(size=2), *_hidden(12).normal(size=(3, 2)), id="random point"),
 ]
 
 DEGENERATE = [

@@ -28,6 +28,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from grader import hidden
 from grader.compare import (
     ImageMismatch,
     Mismatch,
@@ -43,8 +44,9 @@ NOTEBOOK = "06_color"
 REFERENCE_MODULES = ("graphics.color",)
 
 
-def _rng(seed: int) -> np.random.Generator:
-    return np.random.default_rng(6000 + seed)
+def _hidden(key: int) -> np.random.Generator:
+    """Inputs of hidden cases, drawn from the instructor's secret at grading time."""
+    return hidden.rng(NOTEBOOK, key)
 
 
 def _close(got, expected):
@@ -62,6 +64,9 @@ def _close(got, expected):
         pytest.param(2, 0.5, id="two"),
         pytest.param(256, 0.01, id="256 from 0.01"),
         pytest.param(5, 1.0, id="all ones"),
+        pytest.param(
+            int(_hidden(30).integers(2, 64)), _hidden(31).uniform(0.005, 0.5), id="random"
+        ),
     ],
 )
 def test_intensity_levels(submission, n, i0):
@@ -73,8 +78,8 @@ def test_intensity_levels(submission, n, i0):
     "values, gamma",
     [
         pytest.param(np.array([0.0, 0.25, 1.0]), 2.0, marks=public, id="gamma 2"),
-        pytest.param(_rng(0).uniform(0, 1, (4, 5)), 2.2, id="image, 2.2"),
-        pytest.param(_rng(1).uniform(0, 1, (3, 3, 3)), 1.8, id="rgb, 1.8"),
+        pytest.param(_hidden(0).uniform(0, 1, (4, 5)), 2.2, id="image, 2.2"),
+        pytest.param(_hidden(1).uniform(0, 1, (3, 3, 3)), 1.8, id="rgb, 1.8"),
     ],
 )
 def test_gamma_encode(submission, values, gamma):
@@ -83,7 +88,7 @@ def test_gamma_encode(submission, values, gamma):
 
 @question("gamma_encode", points=1)
 def test_gamma_encode_default(submission):
-    values = _rng(2).uniform(0, 1, 7)
+    values = _hidden(2).uniform(0, 1, 7)
     _close(submission.gamma_encode(values), ref.gamma_encode(values))
 
 
@@ -92,8 +97,8 @@ def test_gamma_encode_default(submission):
     "values, gamma",
     [
         pytest.param(np.array([0.0, 0.5, 1.0]), 2.0, marks=public, id="gamma 2"),
-        pytest.param(_rng(3).uniform(0, 1, (4, 5)), 2.2, id="image, 2.2"),
-        pytest.param(_rng(4).uniform(0, 1, 6), 2.6, id="2.6"),
+        pytest.param(_hidden(3).uniform(0, 1, (4, 5)), 2.2, id="image, 2.2"),
+        pytest.param(_hidden(4).uniform(0, 1, 6), 2.6, id="2.6"),
     ],
 )
 def test_gamma_decode(submission, values, gamma):
@@ -117,7 +122,7 @@ GREYS = np.array([[0.0, 0.0, 0.0], [0.3, 0.3, 0.3], [1.0, 1.0, 1.0]])
 
 def _colours(seed: int, n: int) -> np.ndarray:
     """Random saturated-enough colours (no greys, whose hue is a convention)."""
-    rgb = _rng(seed).uniform(0, 1, (n, 3))
+    rgb = _hidden(seed).uniform(0, 1, (n, 3))
     return rgb[np.ptp(rgb, axis=1) > 0.05]
 
 
@@ -149,7 +154,7 @@ def test_rgb_to_hsv(submission, rgb):
         pytest.param(np.array([[30.0, 0.0, 0.7], [200.0, 0.0, 0.0]]), id="no saturation"),
         pytest.param(np.array([359.5, 0.8, 0.6]), id="one colour"),
         pytest.param(
-            np.column_stack([_rng(7).uniform(0, 360, 30), _rng(8).uniform(0, 1, (30, 2))]),
+            np.column_stack([_hidden(7).uniform(0, 360, 30), _hidden(8).uniform(0, 1, (30, 2))]),
             id="random",
         ),
     ],
@@ -183,7 +188,10 @@ def test_hsv_to_rgb(submission, hsv):
             id="green to blue",
         ),
         pytest.param(
-            _colours(9, 12)[:8], _colours(10, 12)[:8], _rng(11).uniform(0, 1, 8), id="random rows"
+            _colours(9, 12)[:8],
+            _colours(10, 12)[:8],
+            _hidden(11).uniform(0, 1, 8),
+            id="random rows",
         ),
     ],
 )
@@ -202,7 +210,7 @@ def test_lerp_hsv(submission, c0, c1, t):
             np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [1.0, 1.0, 1.0]]), id="red, green, white"
         ),
         pytest.param(np.array([0.0, 0.0, 1.0]), id="blue"),
-        pytest.param(_rng(12).uniform(0, 1, (4, 6, 3)), id="image"),
+        pytest.param(_hidden(12).uniform(0, 1, (4, 6, 3)), id="image"),
     ],
 )
 def test_to_gray(submission, rgb):
@@ -214,9 +222,9 @@ def test_to_gray(submission, rgb):
     "image, levels",
     [
         pytest.param(np.array([0.1, 0.2, 0.6, 0.9]), 3, marks=public, id="3 levels"),
-        pytest.param(_rng(13).uniform(0, 1, (5, 5)), 2, id="two levels"),
-        pytest.param(_rng(14).uniform(0, 1, (4, 4, 3)), 5, id="rgb, 5 levels"),
-        pytest.param(_rng(15).uniform(0, 1, 20), 256, id="256 levels"),
+        pytest.param(_hidden(13).uniform(0, 1, (5, 5)), 2, id="two levels"),
+        pytest.param(_hidden(14).uniform(0, 1, (4, 4, 3)), 5, id="rgb, 5 levels"),
+        pytest.param(_hidden(15).uniform(0, 1, 20), 256, id="256 levels"),
     ],
 )
 def test_quantize(submission, image, levels):
@@ -236,9 +244,11 @@ PALETTE = np.array([[0.0, 0.0, 0.0], [1.0, 1.0, 1.0], [1.0, 0.0, 0.0], [0.0, 0.4
             marks=public,
             id="three colours",
         ),
-        pytest.param(_rng(16).uniform(0, 1, (5, 4, 3)), PALETTE, id="image"),
+        pytest.param(_hidden(16).uniform(0, 1, (5, 4, 3)), PALETTE, id="image"),
         pytest.param(
-            _rng(17).uniform(0, 1, (50, 3)), _rng(18).uniform(0, 1, (16, 3)), id="random palette"
+            _hidden(17).uniform(0, 1, (50, 3)),
+            _hidden(18).uniform(0, 1, (16, 3)),
+            id="random palette",
         ),
     ],
 )
@@ -253,7 +263,7 @@ def test_nearest_palette(submission, image, palette):
     "rgb",
     [
         public(np.array([0.0, 0.5, 1.0]), id="0, 0.5, 1"),
-        pytest.param(_rng(19).uniform(0, 1, (4, 4, 3)), id="image"),
+        pytest.param(_hidden(19).uniform(0, 1, (4, 4, 3)), id="image"),
         pytest.param(np.array([0.1 / 255, 254.6 / 255, 1.4 / 255]), id="rounding"),
     ],
 )
@@ -270,7 +280,7 @@ def test_to_uint8(submission, rgb):
     [
         public(np.array([1.0, 0.5, 0.0, 1.0]), id="orange"),
         pytest.param(np.array([[0.0, 0.0, 0.0, 0.0], [0.2, 0.4, 0.6, 0.8]]), id="two"),
-        pytest.param(_rng(20).uniform(0, 1, (3, 5, 4)), id="image"),
+        pytest.param(_hidden(20).uniform(0, 1, (3, 5, 4)), id="image"),
     ],
 )
 def test_pack_rgba(submission, rgba):
@@ -297,7 +307,9 @@ def test_pack_rgba(submission, rgba):
             np.array([0.2, 0.9, 0.1, 0.0]), np.array([0.7, 0.1, 0.5, 0.0]), id="both transparent"
         ),
         pytest.param(
-            _rng(21).uniform(0, 1, (4, 4, 4)), _rng(22).uniform(0, 1, (4, 4, 4)), id="random images"
+            _hidden(21).uniform(0, 1, (4, 4, 4)),
+            _hidden(22).uniform(0, 1, (4, 4, 4)),
+            id="random images",
         ),
     ],
 )
@@ -309,7 +321,15 @@ def test_alpha_over(submission, src, dst):
 
 
 @question("bayer_matrix", points=2)
-@pytest.mark.parametrize("n", [public(2, id="2"), public(4, id="4"), 1, 8])
+@pytest.mark.parametrize(
+    "n",
+    [
+        public(2, id="2"),
+        public(4, id="4"),
+        pytest.param(1, id="1"),
+        pytest.param(8, id="8"),
+    ],
+)
 def test_bayer_matrix(submission, n):
     assert_equal_int(submission.bayer_matrix(n), ref.bayer_matrix(n), shape=(n, n))
 
@@ -329,8 +349,8 @@ def _picture(got, expected):
         pytest.param(np.full((2, 4), 0.5), 2, 4, marks=public, id="half grey"),
         pytest.param(np.full((4, 4), 5 / 16), 2, 4, id="5 of 16"),
         pytest.param(_ramp(8, 32), 2, 4, id="ramp"),
-        pytest.param(_rng(23).uniform(0, 1, (12, 10)), 2, 8, id="random, 8x8"),
-        pytest.param(_rng(24).uniform(0, 1, (9, 7)), 4, 2, id="random, 4 levels"),
+        pytest.param(_hidden(23).uniform(0, 1, (12, 10)), 2, 8, id="random, 8x8"),
+        pytest.param(_hidden(24).uniform(0, 1, (9, 7)), 4, 2, id="random, 4 levels"),
     ],
 )
 def test_dither_ordered(submission, gray, levels, n):
@@ -343,8 +363,8 @@ def test_dither_ordered(submission, gray, levels, n):
     [
         pytest.param(np.full((2, 4), 0.5), 2, marks=public, id="half grey"),
         pytest.param(_ramp(6, 24) * 0.98 + 0.01, 2, id="ramp"),
-        pytest.param(_rng(25).uniform(0, 1, (10, 12)), 2, id="random"),
-        pytest.param(_rng(26).uniform(0, 1, (8, 9)), 3, id="random, 3 levels"),
+        pytest.param(_hidden(25).uniform(0, 1, (10, 12)), 2, id="random"),
+        pytest.param(_hidden(26).uniform(0, 1, (8, 9)), 3, id="random, 3 levels"),
         pytest.param(np.full((1, 7), 0.3), 2, id="one row"),
     ],
 )
@@ -389,8 +409,8 @@ def assert_halftone(got, expected, gray, cell):
     [
         pytest.param(np.array([[0.0, 1.0 / 9.0, 5.0 / 9.0]]), 3, marks=public, id="three greys"),
         pytest.param(np.array([[1.0, 0.5], [0.25, 0.75]]), 2, id="2x2 cells"),
-        pytest.param(_rng(27).uniform(0, 1, (5, 6)), 3, id="random"),
-        pytest.param(_rng(28).uniform(0, 1, (4, 3)), 4, id="random, 4x4 cells"),
+        pytest.param(_hidden(27).uniform(0, 1, (5, 6)), 3, id="random"),
+        pytest.param(_hidden(28).uniform(0, 1, (4, 3)), 4, id="random, 4x4 cells"),
     ],
 )
 def test_halftone(submission, gray, cell):

@@ -19,6 +19,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from grader import hidden
 from grader.compare import assert_close, assert_scalar_close
 from grader.plugin import public, question
 from grader.questions import ATOL, COLOR_ATOL
@@ -28,8 +29,9 @@ NOTEBOOK = "07_illumination"
 REFERENCE_MODULES = ("graphics.illumination",)
 
 
-def _rng(seed: int) -> np.random.Generator:
-    return np.random.default_rng(7000 + seed)
+def _hidden(key: int) -> np.random.Generator:
+    """Inputs of hidden cases, drawn from the instructor's secret at grading time."""
+    return hidden.rng(NOTEBOOK, key)
 
 
 def _value(got, expected, atol=COLOR_ATOL):
@@ -41,7 +43,7 @@ def _value(got, expected, atol=COLOR_ATOL):
 
 
 def _unit_rows(seed: int, n: int, towards_z: bool = False) -> np.ndarray:
-    rows = _rng(seed).normal(size=(n, 3))
+    rows = _hidden(seed).normal(size=(n, 3))
     if towards_z:
         rows[:, 2] = np.abs(rows[:, 2]) + 0.5
     return rows
@@ -185,7 +187,7 @@ PHONG_CASES = [
             0.5,
             16.0,
         ),
-        {"ke": 0.05, "f_att": _rng(6).uniform(0.1, 1.0, 8)},
+        {"ke": 0.05, "f_att": _hidden(6).uniform(0.1, 1.0, 8)},
         id="rows with emission and attenuation",
     ),
     pytest.param(
@@ -225,7 +227,7 @@ def test_phong_intensity(submission, args, kwargs):
             id="all three",
         ),
         pytest.param(
-            _rng(7).uniform(0, 20, (3, 4)),
+            _hidden(7).uniform(0, 20, (3, 4)),
             {"constant": 0.5, "linear": 0.2, "quadratic": 0.0},
             id="linear",
         ),

@@ -18,6 +18,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from grader import hidden
 from grader.compare import assert_bool_equal, assert_close, assert_raises
 from grader.plugin import public, question
 from grader.questions import ATOL
@@ -28,21 +29,22 @@ NOTEBOOK = "08_shading"
 REFERENCE_MODULES = ("graphics.shading",)
 
 
-def _rng(seed: int) -> np.random.Generator:
-    return np.random.default_rng(8000 + seed)
+def _hidden(key: int) -> np.random.Generator:
+    """Inputs of hidden cases, drawn from the instructor's secret at grading time."""
+    return hidden.rng(NOTEBOOK, key)
 
 
 def _bumpy_plane(seed: int, subdivisions: int = 4) -> tuple[np.ndarray, np.ndarray]:
     """A height field: a subdivided plane with random heights and jittered x, y."""
     vertices, faces = meshes.plane(2.0, subdivisions)
-    rng = _rng(seed)
+    rng = _hidden(seed)
     vertices = vertices + rng.normal(0, [0.05, 0.05, 0.3], vertices.shape)
     return vertices, faces
 
 
 def _bumpy_sphere(seed: int) -> tuple[np.ndarray, np.ndarray]:
     vertices, faces = meshes.uv_sphere(6, 8)
-    scale = _rng(seed).uniform(0.8, 1.2, (len(vertices), 1))
+    scale = _hidden(seed).uniform(0.8, 1.2, (len(vertices), 1))
     return vertices * scale, faces
 
 
@@ -144,14 +146,16 @@ def test_backface_mask(submission, vertices, faces, eye):
     [
         pytest.param(np.eye(3), np.array([0.2, 0.3, 0.5]), marks=public, id="rgb corners"),
         pytest.param(
-            _rng(5).uniform(0, 1, (3, 3)), _rng(6).dirichlet([1, 1, 1], 7), id="many points"
+            _hidden(5).uniform(0, 1, (3, 3)), _hidden(6).dirichlet([1, 1, 1], 7), id="many points"
         ),
         pytest.param(
-            _rng(7).normal(size=(5, 3, 3)),
-            _rng(8).dirichlet([1, 1, 1], 5),
+            _hidden(7).normal(size=(5, 3, 3)),
+            _hidden(8).dirichlet([1, 1, 1], 5),
             id="one point a triangle",
         ),
-        pytest.param(_rng(9).normal(size=(4, 3, 2)), np.array([0.6, 0.3, 0.1]), id="same weights"),
+        pytest.param(
+            _hidden(9).normal(size=(4, 3, 2)), np.array([0.6, 0.3, 0.1]), id="same weights"
+        ),
         pytest.param(
             np.array([[1.0], [2.0], [4.0]]), np.array([-0.5, 1.0, 0.5]), id="outside weights"
         ),

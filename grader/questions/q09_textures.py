@@ -24,6 +24,7 @@ import functools
 import numpy as np
 import pytest
 
+from grader import hidden
 from grader.compare import assert_close, assert_list, assert_raises, assert_scalar_close
 from grader.plugin import public, question
 from grader.questions import ATOL
@@ -33,8 +34,9 @@ NOTEBOOK = "09_textures"
 REFERENCE_MODULES = ("graphics.textures",)
 
 
-def _rng(seed: int) -> np.random.Generator:
-    return np.random.default_rng(9000 + seed)
+def _hidden(key: int) -> np.random.Generator:
+    """Inputs of hidden cases, drawn from the instructor's secret at grading time."""
+    return hidden.rng(NOTEBOOK, key)
 
 
 def _close(got, expected):
@@ -45,7 +47,7 @@ def _close(got, expected):
 
 
 def _cylinder_points(seed: int, n: int) -> np.ndarray:
-    rng = _rng(seed)
+    rng = _hidden(seed)
     theta = rng.uniform(0, 2 * np.pi, n)
     r = rng.uniform(0.5, 2.0, n)
     return np.column_stack([r * np.cos(theta), r * np.sin(theta), rng.uniform(-0.5, 3.5, n)])
@@ -75,7 +77,7 @@ def test_cylindrical_uv(submission, points, height):
     [
         public(np.array([[1.0, 0.0, 0.0], [0.0, 2.0, 0.0], [0.0, 0.0, 3.0]]), id="axes"),
         pytest.param(np.array([[0.0, -1.0, -1.0], [-1.0, -0.5, 0.2]]), id="southern, western"),
-        pytest.param(_rng(1).normal(size=(20, 3)) * 3, id="random"),
+        pytest.param(_hidden(1).normal(size=(20, 3)) * 3, id="random"),
     ],
 )
 def test_spherical_uv(submission, points):
@@ -83,10 +85,10 @@ def test_spherical_uv(submission, points):
 
 
 TEX_2x2 = np.array([[1.0, 2.0], [3.0, 4.0]])
-TEX_RGB = _rng(2).uniform(0, 1, (4, 8, 3))
-TEX_GREY = _rng(3).uniform(0, 1, (5, 3))
-UV_INSIDE = _rng(4).uniform(0, 1, (25, 2))
-UV_OUTSIDE = _rng(5).uniform(-1.5, 2.5, (25, 2))
+TEX_RGB = _hidden(2).uniform(0, 1, (4, 8, 3))
+TEX_GREY = _hidden(3).uniform(0, 1, (5, 3))
+UV_INSIDE = _hidden(4).uniform(0, 1, (25, 2))
+UV_OUTSIDE = _hidden(5).uniform(-1.5, 2.5, (25, 2))
 
 SAMPLE_CASES = [
     pytest.param(
@@ -124,8 +126,8 @@ def test_sample_bilinear(submission, texture, uv, wrap):
     "texture",
     [
         public(np.arange(16.0).reshape(4, 4), id="4x4"),
-        pytest.param(_rng(6).uniform(0, 1, (8, 8, 3)), id="rgb 8x8"),
-        pytest.param(_rng(7).uniform(0, 1, (4, 16)), id="4x16"),
+        pytest.param(_hidden(6).uniform(0, 1, (8, 8, 3)), id="rgb 8x8"),
+        pytest.param(_hidden(7).uniform(0, 1, (4, 16)), id="4x16"),
         pytest.param(np.array([[0.5]]), id="1x1"),
     ],
 )
@@ -157,14 +159,14 @@ def test_mipmaps(submission, texture):
             id="oblique, not square",
         ),
         pytest.param(
-            _rng(8).normal(0, 0.02, (10, 2)),
-            _rng(9).normal(0, 0.02, (10, 2)),
+            _hidden(8).normal(0, 0.02, (10, 2)),
+            _hidden(9).normal(0, 0.02, (10, 2)),
             256,
             id="random rows",
         ),
         pytest.param(
-            _rng(24).normal(0, 0.005, (8, 2)),
-            _rng(25).normal(0, 0.005, (8, 2)),
+            _hidden(24).normal(0, 0.005, (8, 2)),
+            _hidden(25).normal(0, 0.005, (8, 2)),
             256,
             id="random rows, some magnified",
         ),
@@ -174,7 +176,7 @@ def test_mip_level(submission, duv_dx, duv_dy, size):
     _close(submission.mip_level(duv_dx, duv_dy, size), ref.mip_level(duv_dx, duv_dy, size))
 
 
-LEVELS_RGB = ref.mipmaps(_rng(10).uniform(0, 1, (8, 8, 3)))
+LEVELS_RGB = ref.mipmaps(_hidden(10).uniform(0, 1, (8, 8, 3)))
 
 
 @question("sample_trilinear", points=2)
@@ -189,7 +191,9 @@ LEVELS_RGB = ref.mipmaps(_rng(10).uniform(0, 1, (8, 8, 3)))
             id="between 0 and 1",
         ),
         pytest.param(LEVELS_RGB, UV_INSIDE[:10], 1.0, id="integer level"),
-        pytest.param(LEVELS_RGB, UV_OUTSIDE[:10], _rng(11).uniform(0, 3, 10), id="level per point"),
+        pytest.param(
+            LEVELS_RGB, UV_OUTSIDE[:10], _hidden(11).uniform(0, 3, 10), id="level per point"
+        ),
         pytest.param(LEVELS_RGB, UV_INSIDE[:6], 1.3, id="between 1 and 2"),
         pytest.param(LEVELS_RGB, UV_INSIDE[:5], 9.0, id="beyond the last level"),
     ],
@@ -204,7 +208,7 @@ def test_sample_trilinear(submission, levels, uv, lam):
     [
         pytest.param(np.tile(np.arange(4.0), (3, 1)), 1.0, marks=public, id="ramp to the right"),
         pytest.param(np.tile(np.arange(3.0)[:, None], (1, 4)), 0.5, id="ramp down the rows"),
-        pytest.param(_rng(12).uniform(0, 1, (6, 7)), 2.0, id="random"),
+        pytest.param(_hidden(12).uniform(0, 1, (6, 7)), 2.0, id="random"),
     ],
 )
 def test_bump_normals(submission, height, strength):
@@ -223,12 +227,12 @@ def test_bump_normals(submission, height, strength):
             id="long normals",
         ),
         pytest.param(
-            _rng(13).normal(size=(6, 3)), _rng(14).normal(size=(6, 3)), 0.25, id="one height"
+            _hidden(13).normal(size=(6, 3)), _hidden(14).normal(size=(6, 3)), 0.25, id="one height"
         ),
         pytest.param(
-            _rng(15).normal(size=(6, 3)),
-            _rng(16).normal(size=(6, 3)),
-            _rng(17).uniform(-1, 1, 6),
+            _hidden(15).normal(size=(6, 3)),
+            _hidden(16).normal(size=(6, 3)),
+            _hidden(17).uniform(-1, 1, 6),
             id="random",
         ),
     ],
@@ -245,7 +249,7 @@ def test_displace(submission, vertices, normals, heights):
     [
         public(np.array([[0.0, 0.0, 1.0], [1.0, 0.0, 0.0]]), id="back and side"),
         pytest.param(np.array([0.0, 3.0, 4.0]), id="one, not unit"),
-        pytest.param(_rng(18).normal(size=(15, 3)) + [0.0, 0.0, 0.5], id="random"),
+        pytest.param(_hidden(18).normal(size=(15, 3)) + [0.0, 0.0, 0.5], id="random"),
     ],
 )
 def test_sphere_map_uv(submission, directions):
@@ -275,7 +279,7 @@ def test_sphere_map_uv(submission, directions):
             np.array([0.0, 2.0, 0.3]),
             id="long up",
         ),
-        pytest.param(*_rng(19).normal(size=(3, 3)) * [[3.0], [3.0], [1.0]], id="random"),
+        pytest.param(*_hidden(19).normal(size=(3, 3)) * [[3.0], [3.0], [1.0]], id="random"),
     ],
 )
 def test_billboard(submission, position, eye, up):
@@ -305,12 +309,14 @@ def test_billboard_rejects_parallel_up(submission):
             id="grey light",
         ),
         pytest.param(
-            _rng(20).uniform(0, 1, (3, 4, 3)),
-            _rng(21).uniform(0, 2, (3, 4, 3)),
+            _hidden(20).uniform(0, 1, (3, 4, 3)),
+            _hidden(21).uniform(0, 2, (3, 4, 3)),
             id="coloured light",
         ),
         pytest.param(
-            _rng(22).uniform(0, 1, (3, 4, 3)), _rng(23).uniform(0, 1.5, (3, 4)), id="random grey"
+            _hidden(22).uniform(0, 1, (3, 4, 3)),
+            _hidden(23).uniform(0, 1.5, (3, 4)),
+            id="random grey",
         ),
     ],
 )

@@ -25,6 +25,7 @@ import functools
 import numpy as np
 import pytest
 
+from grader import hidden
 from grader.compare import assert_equal_int, assert_image_close, assert_tuple
 from grader.plugin import public, question
 from grader.questions import COLOR_ATOL
@@ -34,13 +35,14 @@ NOTEBOOK = "10_visible_surfaces"
 REFERENCE_MODULES = ("graphics.visibility",)
 
 
-def _rng(seed: int) -> np.random.Generator:
-    return np.random.default_rng(10000 + seed)
+def _hidden(key: int) -> np.random.Generator:
+    """Inputs of hidden cases, drawn from the instructor's secret at grading time."""
+    return hidden.rng(NOTEBOOK, key)
 
 
 def _layered(seed: int, n: int) -> np.ndarray:
     """View-space triangles whose z-extents are disjoint, in shuffled order."""
-    rng = _rng(seed)
+    rng = _hidden(seed)
     slabs = rng.permutation(n)
     xy = rng.uniform(-3, 3, (n, 3, 2))
     z = -1.0 - 2.0 * slabs[:, None] - rng.uniform(0.0, 1.5, (n, 3))
@@ -68,7 +70,7 @@ def test_painters_order(submission, triangles):
 
 def _scene(seed: int, n: int, spread: float = 4.0) -> np.ndarray:
     """View-space triangles scattered in x, y and z: some pairs overlap, most do not."""
-    rng = _rng(seed)
+    rng = _hidden(seed)
     centres = np.column_stack(
         [rng.uniform(-spread, spread, n), rng.uniform(-spread, spread, n), rng.uniform(-10, -2, n)]
     )
@@ -107,7 +109,7 @@ def test_depth_overlaps(submission, triangles):
 
 def _window_scene(seed: int, n: int, width: int, height: int, flat: bool) -> np.ndarray:
     """Window-space triangles (x, y, depth); flat ones have one depth each (no interpenetration)."""
-    rng = _rng(seed)
+    rng = _hidden(seed)
     centres = np.column_stack([rng.uniform(0, width, n), rng.uniform(0, height, n)])
     xy = centres[:, None, :] + rng.normal(0, min(width, height) / 3, (n, 3, 2))
     if flat:
@@ -136,21 +138,21 @@ ZBUFFER_CASES = [
     pytest.param(TWO[::-1].copy(), TWO_COLORS[::-1].copy(), 4, 4, marks=public, id="other order"),
     pytest.param(
         _window_scene(4, 6, 24, 16, flat=False),
-        _rng(5).uniform(0, 1, (6, 3)),
+        _hidden(5).uniform(0, 1, (6, 3)),
         24,
         16,
         id="random, interpenetrating",
     ),
     pytest.param(
         _window_scene(6, 5, 20, 20, flat=False),
-        _rng(7).uniform(0, 1, (5, 3, 3)),
+        _hidden(7).uniform(0, 1, (5, 3, 3)),
         20,
         20,
         id="per-vertex colours",
     ),
     pytest.param(
         _window_scene(8, 4, 16, 12, flat=True) + [[[-6.0, 0.0, 0.0]]],
-        _rng(9).uniform(0, 1, (4, 3)),
+        _hidden(9).uniform(0, 1, (4, 3)),
         16,
         12,
         id="partly outside",
@@ -174,14 +176,14 @@ def test_zbuffer(submission, triangles, colors, width, height):
         pytest.param(TWO, TWO_COLORS, 4, 4, marks=public, id="two triangles"),
         pytest.param(
             _window_scene(10, 6, 24, 16, flat=True),
-            _rng(11).uniform(0, 1, (6, 3)),
+            _hidden(11).uniform(0, 1, (6, 3)),
             24,
             16,
             id="random flat",
         ),
         pytest.param(
             _window_scene(12, 5, 20, 20, flat=True),
-            _rng(13).uniform(0, 1, (5, 3, 3)),
+            _hidden(13).uniform(0, 1, (5, 3, 3)),
             20,
             20,
             id="per-vertex colours",

@@ -28,6 +28,7 @@ import functools
 import numpy as np
 import pytest
 
+from grader import hidden
 from grader.compare import (
     Mismatch,
     assert_close,
@@ -44,13 +45,14 @@ NOTEBOOK = "11_rasterization"
 REFERENCE_MODULES = ("graphics.rasterization",)
 
 
-def _rng(seed: int) -> np.random.Generator:
-    return np.random.default_rng(11000 + seed)
+def _hidden(key: int) -> np.random.Generator:
+    """Inputs of hidden cases, drawn from the instructor's secret at grading time."""
+    return hidden.rng(NOTEBOOK, key)
 
 
 def _odd_lines(seed: int, n: int) -> list:
     """Random integer lines whose major extent is odd (no exact ties)."""
-    rng = _rng(seed)
+    rng = _hidden(seed)
     lines = []
     while len(lines) < n:
         x0, y0, x1, y1 = (int(v) for v in rng.integers(0, 40, 4))
@@ -95,7 +97,7 @@ MIDPOINT_CASES = [
     pytest.param(7, 3, -2, 3, id="horizontal backwards"),
     pytest.param(3, 3, 3, 3, id="one point"),
     *(
-        pytest.param(*(int(v) for v in _rng(seed).integers(0, 30, 4)), id=f"random {seed}")
+        pytest.param(*(int(v) for v in _hidden(seed).integers(0, 30, 4)), id=f"random {seed}")
         for seed in (1, 2, 3)
     ),
 ]
@@ -119,6 +121,11 @@ def test_line_midpoint(submission, x0, y0, x1, y1):
         pytest.param(0, 0, 2, id="radius 2"),
         pytest.param(20, 15, 13, id="radius 13"),
         pytest.param(-7, 4, 40, id="radius 40"),
+        pytest.param(
+            *(int(v) for v in _hidden(20).integers(-20, 20, 2)),
+            int(_hidden(21).integers(3, 30)),
+            id="random",
+        ),
     ],
 )
 def test_circle_midpoint(submission, cx, cy, r):
@@ -151,8 +158,8 @@ WINDOW = (-1.0, -1.0, 1.0, 1.0)
         pytest.param((-3.0, 2.0, 2.0, -3.0), WINDOW, id="diagonal"),
         pytest.param((-3.0, 0.5, 0.5, -3.0), WINDOW, id="diagonal miss"),
         pytest.param((0.0, 0.0, 3.0, 0.5), WINDOW, id="starts inside"),
-        pytest.param(tuple(_rng(4).uniform(-5, 5, 4)), (-2.0, -1.0, 3.0, 2.5), id="random 1"),
-        pytest.param(tuple(_rng(5).uniform(-5, 5, 4)), (-2.0, -1.0, 3.0, 2.5), id="random 2"),
+        pytest.param(tuple(_hidden(4).uniform(-5, 5, 4)), (-2.0, -1.0, 3.0, 2.5), id="random 1"),
+        pytest.param(tuple(_hidden(5).uniform(-5, 5, 4)), (-2.0, -1.0, 3.0, 2.5), id="random 2"),
     ],
 )
 def test_clip_line(submission, segment, window):
@@ -160,7 +167,7 @@ def test_clip_line(submission, segment, window):
 
 
 def _star(seed: int, n: int, cx: float, cy: float, radius: float) -> np.ndarray:
-    rng = _rng(seed)
+    rng = _hidden(seed)
     angles = np.sort(rng.uniform(0, 2 * np.pi, n))
     radii = rng.uniform(0.3, 1.0, n) * radius
     return np.column_stack([cx + radii * np.cos(angles), cy + radii * np.sin(angles)])
@@ -261,8 +268,8 @@ def assert_covered(got, expected):
             10,
             id="vertices on scan lines",
         ),
-        pytest.param(*_rng(8).uniform(-3, 20, (3, 2)), 16, 14, id="random, clipped"),
-        pytest.param(*_rng(9).uniform(0, 30, (3, 2)), 30, 30, id="random"),
+        pytest.param(*_hidden(8).uniform(-3, 20, (3, 2)), 16, 14, id="random, clipped"),
+        pytest.param(*_hidden(9).uniform(0, 30, (3, 2)), 30, 30, id="random"),
     ],
 )
 def test_fill_triangle(submission, a, b, c, width, height):
