@@ -55,6 +55,20 @@ def _set_limits(limits):
     _limit(resource, "RLIMIT_CORE", 0)
 
 
+def _mro_names(cls, limit=16):
+    """The names of ``cls`` and its bases, most derived first, without ``object``.
+
+    The parent validates them again (``grader.errors``): a learner can give a
+    class any ``__name__``, but only its own class, never the judge's.
+    """
+    names = []
+    for base in cls.__mro__[:limit]:
+        name = base.__name__ if isinstance(getattr(base, "__name__", None), str) else ""
+        if base is not object and name.isidentifier() and len(name) <= 100:
+            names.append(name)
+    return names
+
+
 class _Capped(io.TextIOBase):
     """Learner output: the first ``limit`` characters of each request are kept, the rest
     only counted, so that a flood costs the learner's time and nothing else."""
@@ -148,8 +162,11 @@ class Child:
             view = view[written:]
 
     @staticmethod
-    def error(kind, message, exc_type=None):
-        return {"error": {"kind": kind, "exc_type": exc_type, "message": message[:2000]}}
+    def error(kind, message, exc_type=None, exc_mro=None):
+        error = {"kind": kind, "exc_type": exc_type, "message": message[:2000]}
+        if exc_mro:
+            error["exc_mro"] = exc_mro
+        return {"error": error}
 
     memory_limit = 0
 
@@ -202,7 +219,9 @@ class Child:
         try:
             value = function(*args, **kwargs)
         except BaseException as exc:
-            return self.error("raised", self.describe(exc, name), type(exc).__name__)
+            return self.error(
+                "raised", self.describe(exc, name), type(exc).__name__, _mro_names(type(exc))
+            )
         try:
             return {"ok": self.wire.encode(value)}
         except self.wire.UnsupportedValue as exc:
@@ -216,8 +235,8 @@ class Child:
                 "unsupported", f"{name}'s answer could not be sent: {self.describe(exc)}"
             )
 
-    def serve(self):
-        self.send({"ready": True})
+    def serve(self, walls=()):
+        self.send({"ready": True, "walls": list(walls)})
         while True:
             line = self.protocol_in.readline()
             if not line:
@@ -247,8 +266,27 @@ class Child:
                 self.send(self.error("unsupported", "the answer could not be sent"))
 
 
+def _confine(config):
+    """The fallback's walls (``confine.py`` beside this file), up before anything else."""
+    if not config.get("confine"):
+        return []
+    here = os.path.dirname(os.path.abspath(__file__))
+    sys.path.insert(0, here)
+    import confine
+
+    sys.path.remove(here)
+    try:
+        return confine.apply(config["confine"])
+    except (confine.ConfineError, OSError) as exc:
+        # stderr still goes to the grader here: it reports this and grades nothing.
+        sys.stderr.write(f"the sandbox's walls could not be put up: {exc}\n")
+        sys.stderr.flush()
+        os._exit(3)
+
+
 def main(argv):
     config = json.loads(argv[1]) if len(argv) > 1 else {}
+    walls = _confine(config)
     # The protocol keeps private copies of the pipes; 0, 1 and 2 become /dev/null.
     protocol_in = os.fdopen(os.dup(0), "rb")
     protocol_out = os.dup(1)
@@ -272,7 +310,7 @@ def main(argv):
     if config.get("cwd"):
         os.chdir(config["cwd"])
     Child.memory_limit = config.get("limits", {}).get("memory") or 0
-    Child(protocol_in, protocol_out, wire, output).serve()
+    Child(protocol_in, protocol_out, wire, output).serve(walls)
 
 
 if __name__ == "__main__":

@@ -689,25 +689,20 @@ def assert_raises(
     grader.compare.Mismatch: expected ValueError, but it returned 3
     """
     __tracebackhide__ = True  # pytest: keep the comparison's frames out of reports
-    try:
-        from grader.errors import SubmissionError
-    except ImportError:  # compare is usable on its own, without the machinery
-
-        class SubmissionError(Exception):  # type: ignore[no-redef]
-            pass
+    from grader.errors import SubmissionError
 
     try:
         result = call(*args, **kwargs)
     except SubmissionError as e:
-        if getattr(e, "kind", None) != "raised":
+        if e.kind != "raised":
             raise
-        names = [getattr(e, "exc_type", None), *getattr(e, "exc_mro", ())]
-        if exc_type in names:
+        # A subclass is the class: LinAlgError is a ValueError.
+        if exc_type in (e.exc_type, *e.exc_mro):
             return
         raise Mismatch(
-            f"expected {exc_type}, got {getattr(e, 'exc_type', 'an exception')}",
+            f"expected {exc_type}, got {e.exc_type or 'an exception'}",
             expected=exc_type,
-            got=getattr(e, "exc_type", None),
+            got=e.exc_type,
         ) from None
     except Exception as e:  # a plain callable, called in process
         if exc_type in [c.__name__ for c in type(e).__mro__]:

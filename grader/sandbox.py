@@ -1,57 +1,89 @@
-"""Starting the learner's child process: bubblewrap when it works, else a plain subprocess.
+"""Starting the learner's child process behind the strongest wall this host allows.
 
-Under bubblewrap the child sees a read-only ``/usr``, the interpreter and the
-site-packages that hold numpy (with ``graphics`` and ``grader`` masked where
-they are installed there), a private ``/tmp`` and a private working directory
-(both small tmpfs), a fresh ``/proc`` and ``/dev``; nothing else of the
-machine: not the project, the solutions, the other submissions or the output
-directory. It has no network and its own pid, ipc and uts namespaces, and dies
-with its parent. When the grader runs as root it starts bubblewrap without a
-user namespace and drops to an unprivileged uid of its own (so that
-``RLIMIT_NPROC`` holds), with a seccomp filter that refuses the child a user
-namespace of its own; otherwise bubblewrap makes the user namespace and
-forbids nested ones. In its own pid namespace it sees none of the host's
-processes and can signal none of them.
+Three modes (:data:`MODES`); :func:`method` picks one, and every result says
+which one it got and which walls held (``SubmissionResult.sandbox`` and
+``.walls``, shown in ``grades.csv`` and on every feedback page).
 
-Where bubblewrap is missing or cannot run (a laptop, macOS, a container
-without namespaces), the child is a plain subprocess in a temporary
-directory with the same rlimits; :func:`method` says which, and the first
-fallback in a process prints one warning.
+``"bubblewrap"``
+    The child sees a read-only ``/usr``, the interpreter (its binary, its
+    ``libpython`` and its standard library, relocated under ``/opt/python``)
+    and the site-packages that hold numpy (at ``/opt/site-packages/N``, with
+    ``graphics`` and ``grader`` masked where they are installed there), a
+    private ``/tmp`` and working directory (both small tmpfs), a fresh
+    ``/proc`` and ``/dev``; nothing else of the machine. It has no network,
+    its own pid, ipc and uts namespaces, and dies with its parent; bubblewrap
+    reads its own arguments from a pipe (``--args``), so ``/proc/1/cmdline``
+    inside shows no host path. As root, bubblewrap starts without a user
+    namespace and the child drops to an unprivileged uid of its own (one per
+    child, so that ``RLIMIT_NPROC`` holds and nothing of one learner's is
+    left to the next under the same uid); otherwise bubblewrap makes the user
+    namespace and forbids nested ones.
+``"fallback"``
+    Without namespaces (a container whose seccomp profile refuses them, as
+    Gradescope's most likely does), but as root: the child drops to its own
+    unprivileged uid, sets no-new-privs, restricts itself with Landlock (reads
+    only the interpreter, the libraries and ``child.py``; writes only its
+    working directory) and loads a seccomp filter that also refuses every
+    socket family but ``AF_UNIX``; see ``grader/confine.py``. Where Landlock
+    is missing, only file permissions keep the reference, the suites and the
+    other learners' files from that uid, and :func:`method` says so loudly.
+``"none"``
+    A plain subprocess with rlimits only, as the grader's own user. Never
+    chosen unless asked for (``--sandbox none``, ``GRADER_SANDBOX=none``).
 
-The child sets its own rlimits (CPU, address space, file size, open files,
-processes) before it runs anything of the learner's; the parent enforces the
-wall-clock limit of every cell and call, and kills the child when it is
-exceeded.
+In every mode the child sets its rlimits (CPU, address space, file size,
+open files, processes) before it runs anything of the learner's, and, where
+the host allows, runs in a cgroup of its own (``grader/cgroups.py``: memory
+including memfd and tmpfs, processes, at most one CPU) with the seccomp
+filter of ``grader/seccomp.py`` (no foreign ABI, no user namespace, no
+keyrings, io_uring, bpf, userfaultfd, perf or ptrace).
+
+**Time.** The limit of one cell or one call counts the CPU time of the
+child's processes (its cgroup's, else the sum over its process tree read
+from ``/proc``), not the wall clock: a learner who loads the machine (30
+busy loops, a fork bomb) slows a correct learner's child down in wall-clock
+terms but takes none of its CPU seconds, so the other grade does not change
+with the load. We chose this over retrying a timed-out case on a busy
+machine because it needs no guess of "busy" and never runs a learner's
+function twice. A call that sleeps or blocks uses no CPU, so a wall-clock
+backstop (:attr:`Limits.wall`, by default ``3 × timeout + 10`` s) still ends
+it. Where no CPU time can be read (not Linux), the limit is the wall clock.
 """
 
 from __future__ import annotations
 
 import atexit
 import functools
+import itertools
 import json
 import os
 import select
 import shutil
 import signal
-import struct
 import subprocess
 import sys
 import sysconfig
 import tempfile
 import time
 from collections.abc import Iterable, Sequence
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 from grader import wire
+from grader.cgroups import CGroup
 from grader.errors import SubmissionError
 from grader.notebook import Cell
 from grader.submission import Submission
 
+MODES = ("bubblewrap", "fallback", "none")
+CHOICES = ("auto", *MODES)
+# Older names of the modes, still accepted in $GRADER_SANDBOX.
+ALIASES = {"subprocess": "fallback"}
 INSIDE_RUNTIME = "/opt/grader-child"
 INSIDE_HOME = "/home/learner"
 INSIDE_SITE = "/opt/site-packages"
+INSIDE_PYTHON = "/opt/python"
 _ENV = {
     "PATH": "/usr/bin:/bin",
     "LANG": "C.UTF-8",
@@ -66,12 +98,17 @@ _ENV = {
 class Limits:
     """What one child may use.
 
-    ``timeout`` is the wall-clock limit of one cell or one call, in seconds,
-    enforced by the parent; the others are rlimits of the child: ``cpu``
-    seconds of CPU time, ``memory`` bytes of address space (numpy alone needs
-    about 192 MiB), ``fsize`` bytes per file written, ``nofile`` open files,
-    ``nproc`` processes of its uid. ``tmpfs`` bounds the working directory
-    and ``/tmp`` under bubblewrap, ``max_reply`` one answer on the pipe.
+    ``timeout`` is the limit of one cell or one call, in seconds of the
+    child's CPU time, and ``wall`` the wall-clock backstop for a call that
+    sleeps or blocks (default ``3 × timeout + 10``); both enforced by the
+    parent. The rlimits of the child: ``cpu`` seconds of CPU time, ``memory``
+    bytes of address space (numpy alone needs about 192 MiB), ``fsize`` bytes
+    per file written, ``nofile`` open files, ``nproc`` processes of its uid.
+    ``cgroup_memory`` bounds the memory of all its processes together,
+    memfd and tmpfs included (default ``memory``), and ``cgroups`` says
+    whether to use cgroups at all where the host has them. ``tmpfs`` bounds
+    the working directory and ``/tmp`` under bubblewrap, ``max_reply`` one
+    answer on the pipe.
     """
 
     timeout: float = 10.0
@@ -82,10 +119,22 @@ class Limits:
     nproc: int = 32
     tmpfs: int = 64 << 20
     max_reply: int = 128 << 20
+    wall: float | None = None
+    cgroup_memory: int | None = None
+    cgroups: bool = True
 
     def rlimits(self) -> dict[str, int]:
-        data = asdict(self)
-        return {k: data[k] for k in ("cpu", "memory", "fsize", "nofile", "nproc")}
+        return {
+            "cpu": self.cpu,
+            "memory": self.memory,
+            "fsize": self.fsize,
+            "nofile": self.nofile,
+            "nproc": self.nproc,
+        }
+
+    @property
+    def backstop(self) -> float:
+        return self.wall if self.wall is not None else 3 * self.timeout + 10
 
 
 class SandboxError(RuntimeError):
@@ -93,7 +142,13 @@ class SandboxError(RuntimeError):
 
 
 class _Timeout(Exception):
-    pass
+    def __init__(self, waited: bool = False) -> None:
+        super().__init__()
+        self.waited = waited  # True: the wall-clock backstop, not the CPU time, ran out
+
+
+class _OutOfBudget(_Timeout):
+    """The notebook's whole budget (not this one request's limit) ran out."""
 
 
 class _Dead(Exception):
@@ -110,12 +165,22 @@ class _Garbled(Exception):
 
 @functools.cache
 def runtime_dir() -> Path:
-    """A private copy of ``child.py`` and ``wire.py``: all the child gets of the grader."""
+    """A private copy of what the child runs (``child.py``, ``wire.py``, ``confine.py``).
+
+    Also the fallback's seccomp program, ``seccomp.bpf``, where one can be built.
+    """
     path = Path(tempfile.mkdtemp(prefix="grader-child-"))
     here = Path(__file__).parent
-    for name in ("child.py", "wire.py"):
+    for name in ("child.py", "wire.py", "confine.py"):
         shutil.copyfile(here / name, path / name)
         os.chmod(path / name, 0o644)
+    from grader import seccomp
+
+    try:
+        (path / "seccomp.bpf").write_bytes(seccomp.program("fallback"))
+        os.chmod(path / "seccomp.bpf", 0o644)
+    except seccomp.SeccompUnavailable:
+        pass
     os.chmod(path, 0o755)
     atexit.register(shutil.rmtree, path, ignore_errors=True)
     return path
@@ -136,6 +201,24 @@ def _site_paths() -> list[str]:
 def _interpreter() -> tuple[str, str]:
     """The real interpreter binary (not a venv's symlink) and the prefix it needs."""
     return os.path.realpath(sys.executable), os.path.realpath(sys.base_prefix)
+
+
+def _interpreter_parts() -> dict[str, str]:
+    """What of the interpreter's prefix the child needs: binary, libpython, standard library."""
+    executable, prefix = _interpreter()
+    version = f"python{sys.version_info[0]}.{sys.version_info[1]}"
+    parts = {"bin": executable, "stdlib": os.path.join(prefix, "lib", version)}
+    library = sysconfig.get_config_var("LDLIBRARY") or ""
+    libdir = sysconfig.get_config_var("LIBDIR") or os.path.join(prefix, "lib")
+    if sysconfig.get_config_var("Py_ENABLE_SHARED") and library:
+        shared = os.path.realpath(os.path.join(libdir, library))
+        for name in sorted(os.listdir(libdir)) if os.path.isdir(libdir) else []:
+            # The binary asks for the soname (libpython3.11.so.1.0), not the .so link.
+            if name.startswith(library) and name != library:
+                shared = os.path.join(libdir, name)
+        if os.path.exists(shared):
+            parts["libpython"] = shared
+    return parts
 
 
 def _package_dirs() -> list[str]:
@@ -168,51 +251,101 @@ def _others_can_use(path: str) -> bool:
         return False
 
 
-@functools.cache
-def _can_drop_root(paths: tuple[str, ...] | list[str] = ()) -> bool:
-    """Root can run the fallback child as an unprivileged uid when that uid can read Python."""
-    if os.geteuid() != 0:
-        return False
-    needed = [_interpreter()[0], str(runtime_dir() / "child.py"), *paths]
-    return all(_others_can_use(p) for p in needed)
+_uids = itertools.count()
 
 
 def _child_uid() -> int:
-    """A uid no one else uses: one per grading process (pids are unique while alive)."""
-    return 1_000_000 + os.getpid()
+    """A uid no one else uses, new for each child: no passwd entry, never 0.
+
+    64 per grading process (pids are unique while alive; a process holds at
+    most two children at once, so a uid comes back only after 62 others).
+    """
+    return 1_000_000 + os.getpid() * 64 + next(_uids) % 64
+
+
+def _readable_tree(roots: Iterable[str], hidden: Sequence[str]) -> tuple[list[str], list[str]]:
+    """Split ``roots`` into what the fallback child may read and what it may only list.
+
+    Landlock grants a right to a whole directory tree; to keep a hidden
+    directory inside an allowed one (``graphics`` in a site-packages), the
+    directories above it get only the right to list, and each of their other
+    entries the right to read.
+    """
+    read: list[str] = []
+    listed: list[str] = []
+
+    def visit(path: str) -> None:
+        if any(_under(path, h) for h in hidden):
+            return
+        if not any(_under(h, path) for h in hidden) or not os.path.isdir(path):
+            read.append(path)
+            return
+        listed.append(path)
+        try:
+            entries = sorted(os.scandir(path), key=lambda e: e.name)
+        except OSError:
+            return
+        for entry in entries:
+            visit(entry.path)
+
+    for root in dict.fromkeys(os.path.realpath(r) for r in roots):
+        if os.path.exists(root):
+            visit(root)
+    return read, listed
+
+
+def _hidden_paths(hide: Iterable[str]) -> list[str]:
+    return list(dict.fromkeys(os.path.realpath(h) for h in [*_package_dirs(), *hide]))
+
+
+def landlock_abi() -> int:
+    """The Landlock ABI of this kernel, 0 where it has none."""
+    from grader import confine
+
+    return confine.landlock_abi()
+
+
+@functools.cache
+def _fallback_needs() -> tuple[str | None, bool]:
+    """Why the fallback cannot run here (None: it can), and whether it keeps a read capability.
+
+    The child must become an unprivileged uid (so the grader runs as root),
+    and that uid must be able to run the interpreter: it can when everything
+    is readable by others; else it keeps ``CAP_DAC_READ_SEARCH``, and then
+    only with Landlock to decide what it reads.
+    """
+    from grader import seccomp
+
+    if not sys.platform.startswith("linux"):
+        return "the fallback needs Linux", False
+    if os.geteuid() != 0:
+        return (
+            "the grader is not root, so learner code cannot run as a uid of its own",
+            False,
+        )
+    problem = seccomp.available()
+    if problem is not None:
+        return f"no seccomp filter: {problem}", False
+    parts = _interpreter_parts()
+    needed = [*parts.values(), str(runtime_dir() / "child.py"), *_site_paths()]
+    keep_read = not all(_others_can_use(p) for p in needed)
+    if keep_read and not landlock_abi():
+        return (
+            "an unprivileged uid cannot read this Python "
+            f"({parts['bin']}) and the kernel has no Landlock to read it safely",
+            False,
+        )
+    return None, keep_read
 
 
 def seccomp_program() -> bytes | None:
-    """A classic-BPF seccomp filter refusing new user namespaces (x86-64 only, else None).
+    """The bubblewrap profile's filter (``grader/seccomp.py``), or None where none can be built."""
+    from grader import seccomp
 
-    Run by root without a user namespace of its own, the child could otherwise
-    make one (``unshare -Ur``) and be root inside it. ``unshare`` and ``clone``
-    with ``CLONE_NEWUSER`` fail with EPERM; ``clone3``, whose flags a filter
-    cannot read, fails with ENOSYS, so that the C library falls back to
-    ``clone``; x32 system calls fail. Everything else is allowed.
-    """
-    import platform
-
-    if platform.machine() != "x86_64":
+    try:
+        return seccomp.program("bubblewrap")
+    except seccomp.SeccompUnavailable:
         return None
-    ld, jeq, jge, jset, ret = 0x20, 0x15, 0x35, 0x45, 0x06
-    allow, eperm, enosys = 0x7FFF0000, 0x00050000 | 1, 0x00050000 | 38
-    program = [
-        (ld, 0, 0, 4),  # 0: architecture
-        (jeq, 0, 5, 0xC000003E),  # 1: not x86-64 -> 7 allow (never installed there)
-        (ld, 0, 0, 0),  # 2: system call number
-        (jge, 7, 0, 0x40000000),  # 3: x32 -> 11 EPERM
-        (jeq, 3, 0, 272),  # 4: unshare -> 8
-        (jeq, 2, 0, 56),  # 5: clone -> 8
-        (jeq, 5, 0, 435),  # 6: clone3 -> 12 ENOSYS
-        (ret, 0, 0, allow),  # 7
-        (ld, 0, 0, 16),  # 8: low half of the first argument, the flags
-        (jset, 1, 0, 0x10000000),  # 9: CLONE_NEWUSER -> 11
-        (ret, 0, 0, allow),  # 10
-        (ret, 0, 0, eperm),  # 11
-        (ret, 0, 0, enosys),  # 12
-    ]
-    return b"".join(struct.pack("<HBBI", *instruction) for instruction in program)
 
 
 def bwrap_argv(
@@ -221,9 +354,10 @@ def bwrap_argv(
     hide: Iterable[str] = (),
     limits: Limits = Limits(),
     seccomp_fd: int | None = None,
+    uid: int | None = None,
 ) -> list[str]:
-    """The bubblewrap command line that starts one child."""
-    executable, prefix = _interpreter()
+    """The bubblewrap command line that starts one child (bubblewrap's arguments inline)."""
+    parts = _interpreter_parts()
     root = os.geteuid() == 0
     argv = [
         shutil.which("bwrap") or "bwrap",
@@ -255,11 +389,23 @@ def bwrap_argv(
         "--tmpfs",
         "/tmp",
     ]
-    # The interpreter stays where it was built (its libpython is found by absolute
-    # path); the package directories appear under /opt, so the child learns nothing
-    # of the host's layout beyond the interpreter's prefix.
-    binds: list[tuple[str, str]] = [] if _under(prefix, "/usr") else [(prefix, prefix)]
+    # Only the interpreter's binary, libpython and standard library come in, under
+    # /opt/python (Python finds its prefix from where its binary is), unless they are
+    # under /usr already; the package directories appear under /opt/site-packages.
+    binds: list[tuple[str, str]] = []
+    executable = parts["bin"]
+    env: dict[str, str] = {}
+    if not _under(executable, "/usr"):
+        version = os.path.basename(parts["stdlib"])
+        executable = f"{INSIDE_PYTHON}/bin/{version}"
+        binds.append((parts["bin"], executable))
+        binds.append((parts["stdlib"], f"{INSIDE_PYTHON}/lib/{version}"))
+        if "libpython" in parts:
+            name = os.path.basename(parts["libpython"])
+            binds.append((parts["libpython"], f"{INSIDE_PYTHON}/lib/{name}"))
+            env["LD_LIBRARY_PATH"] = f"{INSIDE_PYTHON}/lib"
     inside_paths = []
+    host_paths = [os.path.realpath(p) for p in config["paths"]]
     for number, path in enumerate(config["paths"]):
         inside = f"{INSIDE_SITE}/{number}"
         binds.append((path, inside))
@@ -276,11 +422,17 @@ def bwrap_argv(
         argv += ["--ro-bind", source, inside]
     argv += ["--ro-bind-try", "/etc/ld.so.cache", "/etc/ld.so.cache"]
     argv += ["--ro-bind", str(runtime_dir()), INSIDE_RUNTIME]
-    for hidden in dict.fromkeys(os.path.realpath(h) for h in [*_package_dirs(), *hide]):
+    # The base interpreter's own site-packages is not the environment's: masked too.
+    base_site = [
+        os.path.join(parts["stdlib"], d)
+        for d in ("site-packages", "dist-packages")
+        if os.path.realpath(os.path.join(parts["stdlib"], d)) not in host_paths
+    ]
+    for hidden in _hidden_paths([*hide, *base_site]):
         if not os.path.isdir(hidden):
             continue
         for source, inside in [*binds, ("/usr", "/usr")]:
-            if _under(hidden, source):
+            if _under(hidden, source) and os.path.isdir(source):
                 masked = inside + hidden[len(source) :]
                 argv += ["--tmpfs", masked, "--remount-ro", masked]
     argv += [
@@ -296,21 +448,21 @@ def bwrap_argv(
         "/",
         "--clearenv",
     ]
-    for key, value in {**_ENV, "HOME": INSIDE_HOME, "TMPDIR": "/tmp"}.items():
+    for key, value in {**_ENV, **env, "HOME": INSIDE_HOME, "TMPDIR": "/tmp"}.items():
         argv += ["--setenv", key, value]
     command = [executable, "-I", "-S", f"{INSIDE_RUNTIME}/child.py", json.dumps(config)]
     if seccomp_fd is not None:
         argv += ["--seccomp", str(seccomp_fd)]
     if root:
-        uid = str(_child_uid())
+        uid_text = str(uid if uid is not None else _child_uid())
         argv += ["--cap-drop", "ALL"]
         for cap in ("CAP_SETUID", "CAP_SETGID", "CAP_SETPCAP"):
             argv += ["--cap-add", cap]
         setpriv = shutil.which("setpriv") or "/usr/bin/setpriv"
         command = [
             setpriv,
-            f"--reuid={uid}",
-            f"--regid={uid}",
+            f"--reuid={uid_text}",
+            f"--regid={uid_text}",
             "--clear-groups",
             "--inh-caps=-all",
             "--bounding-set=-all",
@@ -323,32 +475,205 @@ def bwrap_argv(
     return [*argv, "--", *command]
 
 
-class ChildProcess:
-    """One running child and its two pipes, read and written against deadlines."""
+def fallback_config(
+    uid: int, workdir: str, *, hide: Iterable[str] = (), keep_read: bool = False
+) -> dict[str, Any]:
+    """What ``confine.apply`` does for one fallback child (see ``grader/confine.py``)."""
+    parts = _interpreter_parts()
+    hidden = _hidden_paths(hide)
+    runtime = str(runtime_dir())
+    roots = [
+        *parts.values(),
+        *_site_paths(),
+        runtime,
+        "/usr",
+        "/lib",
+        "/lib64",
+        "/bin",
+        "/etc/ld.so.cache",
+        "/etc/localtime",
+        "/dev/null",
+        "/dev/zero",
+        "/dev/urandom",
+        "/sys/devices/system/cpu",
+    ]
+    config: dict[str, Any] = {"uid": uid, "gid": uid, "keep_read": keep_read}
+    abi = landlock_abi()
+    if abi:
+        read, listed = _readable_tree(roots, hidden)
+        config["landlock"] = {
+            "abi": abi,
+            "read": read,
+            "list": listed,
+            "write": [workdir, "/dev/null"],
+        }
+    seccomp_file = Path(runtime) / "seccomp.bpf"
+    config["seccomp"] = str(seccomp_file) if seccomp_file.exists() else None
+    return config
 
-    def __init__(self, method: str, *, hide: Sequence[str] = (), limits: Limits = Limits()) -> None:
+
+def _tree_cpu(root: int) -> float | None:
+    """CPU seconds of ``root`` and every descendant (and their reaped children), from /proc."""
+    children: dict[int, list[int]] = {}
+    times: dict[int, int] = {}
+    try:
+        entries = os.listdir("/proc")
+    except OSError:
+        return None
+    for entry in entries:
+        if not entry.isdigit():
+            continue
+        try:
+            with open(f"/proc/{entry}/stat", "rb") as file:
+                data = file.read()
+        except OSError:
+            continue
+        fields = data[data.rfind(b")") + 2 :].split()
+        pid = int(entry)
+        children.setdefault(int(fields[1]), []).append(pid)
+        times[pid] = sum(int(f) for f in fields[11:15])
+    if root not in times:
+        return None
+    total, todo = 0, [root]
+    while todo:
+        pid = todo.pop()
+        total += times.get(pid, 0)
+        todo += children.get(pid, [])
+    return total / os.sysconf("SC_CLK_TCK")
+
+
+def _uid_pids(uid: int) -> list[int]:
+    """Every process running as ``uid``."""
+    found = []
+    for status in Path("/proc").glob("[0-9]*/status"):
+        try:
+            text = status.read_text()
+        except OSError:
+            continue
+        for line in text.splitlines():
+            if line.startswith("Uid:"):
+                if line.split()[1:2] == [str(uid)]:
+                    found.append(int(status.parent.name))
+                break
+    return found
+
+
+class _Deadline:
+    """When a request has run out of time: ``limit`` CPU seconds of the child, or the backstop.
+
+    ``cpu`` reads the child's CPU seconds (None where it cannot be read: then
+    ``limit`` is wall-clock seconds).
+    """
+
+    def __init__(
+        self, limit: float, backstop: float, cpu: Any = None, end: float = float("inf")
+    ) -> None:
+        self.limit = limit
+        self.end = end  # the notebook's budget: a time.monotonic() time
+        self.start = time.monotonic()
+        self.backstop = max(backstop, limit)
+        self._cpu = cpu
+        self._cpu0 = cpu() if cpu is not None else None
+
+    def wait(self) -> float:
+        """Seconds to wait before asking again; raises ``_Timeout`` once time is up."""
+        now = time.monotonic()
+        if now >= self.end:
+            raise _OutOfBudget
+        return min(self._wait(now), self.end - now)
+
+    def _wait(self, now: float) -> float:
+        elapsed = now - self.start
+        if elapsed >= self.backstop:
+            raise _Timeout(waited=self._cpu0 is not None)
+        if elapsed < self.limit:
+            # CPU time grows no faster than the wall clock for one CPU (the cgroup's quota).
+            return min(self.limit - elapsed, self.backstop - elapsed)
+        used = self._cpu() if self._cpu0 is not None else None
+        if used is None:
+            raise _Timeout
+        used -= self._cpu0
+        if used >= self.limit:
+            raise _Timeout
+        return max(0.02, min(self.limit - used, 0.5, self.backstop - elapsed))
+
+
+class ChildProcess:
+    """One running child and its two pipes, read and written against deadlines.
+
+    ``walls`` lists what holds around it: the mode's own walls as the child
+    reported them before running anything of the learner's, its cgroup's
+    limits and ``"rlimits"``; ``missing`` says which wall this host could not
+    give and why.
+    """
+
+    def __init__(
+        self,
+        method: str,
+        *,
+        hide: Sequence[str] = (),
+        limits: Limits = Limits(),
+        keep_read: bool = False,
+    ) -> None:
+        if method not in MODES:
+            raise ValueError(f"method must be one of {', '.join(MODES)}; got {method!r}")
         self.method = method
         self.limits = limits
         self.workdir: str | None = None
+        self.uid: int | None = None
+        self.walls: list[str] = []
+        self.missing: dict[str, str] = {}
         config: dict[str, Any] = {"paths": _site_paths(), "limits": limits.rlimits()}
-        pass_fds: tuple[int, ...] = ()
-        self._seccomp = None
+        pass_fds: list[int] = []
+        closing: list[Any] = []
+        root = os.geteuid() == 0
         if method == "bubblewrap":
-            program = seccomp_program() if os.geteuid() == 0 else None
+            program = seccomp_program()
             if program is not None:
                 # bubblewrap reads the filter from a file descriptor it inherits.
-                self._seccomp = tempfile.TemporaryFile()
-                self._seccomp.write(program)
-                self._seccomp.seek(0)
-                pass_fds = (self._seccomp.fileno(),)
+                filter_file = tempfile.TemporaryFile()
+                filter_file.write(program)
+                filter_file.seek(0)
+                pass_fds.append(filter_file.fileno())
+                closing.append(filter_file)
+            else:
+                self.missing["seccomp"] = "no filter can be built here"
+            self.uid = _child_uid() if root else None
             argv = bwrap_argv(
-                config, hide=hide, limits=limits, seccomp_fd=pass_fds[0] if pass_fds else None
+                config,
+                hide=hide,
+                limits=limits,
+                seccomp_fd=pass_fds[0] if pass_fds else None,
+                uid=self.uid,
             )
+            # bubblewrap takes its options from a pipe, so that its pid 1 inside the
+            # sandbox shows no host path in /proc/1/cmdline (the command itself names
+            # only paths inside).
+            split = argv.index("--")
+            options, command = argv[1:split], argv[split:]
+            read_end, write_end = os.pipe()
+            os.write(write_end, b"".join(a.encode() + b"\0" for a in options))
+            os.close(write_end)
+            pass_fds.append(read_end)
+            closing.append(read_end)
+            argv = [argv[0], "--args", str(read_end), *command]
+            self.walls += ["namespaces", "uid" if root else "user namespace"]
+            if program is not None:
+                self.walls.append("seccomp")
             env = dict(_ENV)
             cwd = "/"
         else:
             self.workdir = tempfile.mkdtemp(prefix="grader-work-")
             config["cwd"] = self.workdir
+            if method == "fallback":
+                self.uid = _child_uid()
+                os.chown(self.workdir, self.uid, self.uid)
+                os.chmod(self.workdir, 0o700)
+                config["confine"] = fallback_config(
+                    self.uid, self.workdir, hide=hide, keep_read=keep_read
+                )
+                if "landlock" not in config["confine"]:
+                    self.missing["landlock"] = "the kernel has no Landlock"
             argv = [
                 _interpreter()[0],
                 "-I",
@@ -358,27 +683,34 @@ class ChildProcess:
             ]
             env = {**_ENV, "HOME": self.workdir, "TMPDIR": self.workdir}
             cwd = self.workdir
-        user: dict[str, Any] = {}
-        if method == "subprocess" and _can_drop_root(tuple(config["paths"])):
-            # Without bubblewrap, root still need not run learner code as root.
-            uid = _child_uid()
-            os.chown(self.workdir, uid, uid)
-            user = {"user": uid, "group": uid, "extra_groups": []}
+        self.cgroup: CGroup | None = None
+        if limits.cgroups and root and sys.platform.startswith("linux"):
+            self.cgroup = CGroup.create(
+                memory=limits.cgroup_memory or limits.memory, pids=limits.nproc + 8
+            )
+            self.missing.update({f"cgroup {k}": v for k, v in self.cgroup.missing.items()})
+            argv = self.cgroup.wrap(argv)
+        elif limits.cgroups:
+            self.missing["cgroups"] = "only root makes cgroups here"
         self.stderr = tempfile.TemporaryFile()
-        self.proc = subprocess.Popen(
-            argv,
-            stdin=subprocess.PIPE,
-            stdout=subprocess.PIPE,
-            stderr=self.stderr,
-            cwd=cwd,
-            env=env,
-            start_new_session=True,
-            close_fds=True,
-            pass_fds=pass_fds,
-            **user,
-        )
-        if self._seccomp is not None:
-            self._seccomp.close()
+        try:
+            self.proc = subprocess.Popen(
+                argv,
+                stdin=subprocess.PIPE,
+                stdout=subprocess.PIPE,
+                stderr=self.stderr,
+                cwd=cwd,
+                env=env,
+                start_new_session=True,
+                close_fds=True,
+                pass_fds=tuple(pass_fds),
+            )
+        except BaseException:
+            self._drop_cgroup()
+            raise
+        finally:
+            for item in closing:
+                os.close(item) if isinstance(item, int) else item.close()
         assert self.proc.stdin is not None and self.proc.stdout is not None
         self._in = self.proc.stdin.fileno()
         self._out = self.proc.stdout.fileno()
@@ -387,7 +719,40 @@ class ChildProcess:
         self._buffer = bytearray()
         self._next_id = 0
 
-    def request(self, message: dict[str, Any], deadline: float) -> dict[str, Any]:
+    def cpu_seconds(self) -> float | None:
+        """CPU seconds the child's processes have used so far (None: cannot be read here)."""
+        if self.cgroup is not None:
+            try:
+                used = self.cgroup.cpu_seconds()
+            except (OSError, ValueError):
+                used = None
+            if used is not None:
+                return used
+        return _tree_cpu(self.proc.pid)
+
+    def deadline(self, limit: float | None = None) -> _Deadline:
+        """A deadline of ``limit`` CPU seconds (default the timeout) for one request."""
+        limit = self.limits.timeout if limit is None else limit
+        return _Deadline(limit, self.limits.backstop, self.cpu_seconds)
+
+    def ready(self, deadline: _Deadline) -> None:
+        """Wait for the child's first message; it lists the walls the child put up itself."""
+        reply = self.receive(deadline)
+        if not isinstance(reply, dict) or reply.get("ready") is not True:
+            raise _Garbled
+        walls = reply.get("walls", [])
+        if not isinstance(walls, list) or not all(isinstance(w, str) for w in walls):
+            raise _Garbled
+        # The child's report is trusted: it was sent before any learner code ran.
+        self.walls += [w for w in walls if w not in self.walls]
+        if self.cgroup is not None:
+            self.walls += [f"cgroup {w}" for w in self.cgroup.held]
+        self.walls.append("rlimits")
+        self.walls.append(
+            "cpu-time limit" if self.cpu_seconds() is not None else "wall-clock limit"
+        )
+
+    def request(self, message: dict[str, Any], deadline: _Deadline) -> dict[str, Any]:
         """Send one request and return its reply (without ``id``); stale replies are dropped."""
         self._next_id += 1
         self.send({**message, "id": self._next_id}, deadline)
@@ -399,13 +764,10 @@ class ChildProcess:
                 del reply["id"]
                 return reply
 
-    def send(self, message: dict[str, Any], deadline: float) -> None:
+    def send(self, message: dict[str, Any], deadline: _Deadline) -> None:
         view = memoryview((wire.dumps(message) + "\n").encode("utf-8"))
         while view:
-            remaining = deadline - time.monotonic()
-            if remaining <= 0:
-                raise _Timeout
-            _, writable, _ = select.select([], [self._in], [], remaining)
+            _, writable, _ = select.select([], [self._in], [], deadline.wait())
             if not writable:
                 continue
             try:
@@ -415,7 +777,7 @@ class ChildProcess:
             except (BrokenPipeError, OSError) as exc:
                 raise _Dead from exc
 
-    def receive(self, deadline: float) -> Any:
+    def receive(self, deadline: _Deadline) -> Any:
         while True:
             end = self._buffer.find(b"\n")
             if end >= 0:
@@ -427,10 +789,7 @@ class ChildProcess:
                     raise _Garbled from exc
             if len(self._buffer) > self.limits.max_reply:
                 raise _TooLarge
-            remaining = deadline - time.monotonic()
-            if remaining <= 0:
-                raise _Timeout
-            readable, _, _ = select.select([self._out], [], [], remaining)
+            readable, _, _ = select.select([self._out], [], [], deadline.wait())
             if not readable:
                 continue
             try:
@@ -455,10 +814,25 @@ class ChildProcess:
                 self.proc.kill()
             except ProcessLookupError:
                 pass
+        if self.cgroup is not None:
+            self.cgroup.kill()
+        if self.method == "fallback" and self.uid is not None:
+            # Without a pid namespace, a process that left the session is found by its uid.
+            for _ in range(3):
+                pids = _uid_pids(self.uid)
+                if not pids:
+                    break
+                for pid in pids:
+                    try:
+                        os.kill(pid, signal.SIGKILL)
+                    except (ProcessLookupError, PermissionError):
+                        pass
+                time.sleep(0.01)
         try:
             self.proc.wait(timeout=10)
         except subprocess.TimeoutExpired:
             pass
+        self._drop_cgroup(keep_events=True)
         for pipe in (self.proc.stdin, self.proc.stdout):
             try:
                 pipe.close()
@@ -469,12 +843,28 @@ class ChildProcess:
             shutil.rmtree(self.workdir, ignore_errors=True)
             self.workdir = None
 
+    def _drop_cgroup(self, keep_events: bool = False) -> None:
+        if self.cgroup is not None:
+            if keep_events:
+                self._oom = self.cgroup.out_of_memory()
+            self.cgroup.remove()
+            self.cgroup = None
+
+    def out_of_memory(self) -> bool:
+        """Whether the cgroup's memory limit killed a process of the child."""
+        if self.cgroup is not None:
+            return self.cgroup.out_of_memory()
+        return getattr(self, "_oom", False)
+
     def exit_description(self) -> str:
         """Why the child ended, in words: a signal, a limit, an exit status."""
         try:
             code = self.proc.wait(timeout=5)
         except subprocess.TimeoutExpired:
             return "stopped answering"
+        if self.out_of_memory():
+            limit = (self.limits.cgroup_memory or self.limits.memory) >> 20
+            return f"ran out of memory: its processes together used over {limit} MiB"
         number = (
             -code if code < 0 else code - 128 if self.method == "bubblewrap" and code > 128 else 0
         )
@@ -499,54 +889,118 @@ class ChildProcess:
 
 
 @functools.cache
-def _probe(method: str) -> str | None:
-    """None when ``method`` can start a working child here, else why not."""
+def _probe(method: str) -> tuple[str | None, tuple[str, ...]]:
+    """Whether ``method`` starts a working child here: (None, its walls) or (why not, ())."""
     if method == "bubblewrap" and (
         shutil.which("bwrap") is None or not sys.platform.startswith("linux")
     ):
-        return "bubblewrap (bwrap) is not installed"
+        return "bubblewrap (bwrap) is not installed", ()
+    keep_read = False
+    if method == "fallback":
+        problem, keep_read = _fallback_needs()
+        if problem is not None:
+            return problem, ()
     try:
-        child = ChildProcess(method, limits=Limits(timeout=60))
+        child = ChildProcess(method, limits=Limits(timeout=60), keep_read=keep_read)
     except OSError as exc:
-        return f"{method} could not start: {exc}"
+        return f"{method} could not start: {exc}", ()
     try:
-        reply = child.receive(time.monotonic() + 60)
-        return None if reply == {"ready": True} else f"unexpected first reply {reply!r}"
+        child.ready(_Deadline(60, 60))
+        return None, tuple(child.walls)
     except (_Dead, _Timeout, _Garbled, _TooLarge):
         return (
-            f"{method} could not start a child: {child.stderr_text() or child.exit_description()}"
+            f"{method} could not start a child: {child.stderr_text() or child.exit_description()}",
+            (),
         )
     finally:
         child.kill()
 
 
-@functools.cache
-def method() -> str:
-    """``"bubblewrap"`` where it works here, else ``"subprocess"`` (with one warning).
+_warned: set[str] = set()
 
-    ``$GRADER_SANDBOX`` set to ``subprocess`` or ``bubblewrap`` forces one.
+
+def _warn(text: str) -> None:
+    if text not in _warned:
+        _warned.add(text)
+        print(f"grader: WARNING: {text}", file=sys.stderr)
+
+
+def normalize(choice: str | None) -> str:
+    """The mode asked for: ``choice``, else ``$GRADER_SANDBOX``, else ``"auto"``.
+
+    Raises
+    ------
+    ValueError
+        If it names no mode.
     """
-    wanted = os.environ.get("GRADER_SANDBOX", "").strip().lower()
-    if wanted == "subprocess":
-        return "subprocess"
-    problem = _probe("bubblewrap")
-    if problem is None:
-        return "bubblewrap"
-    if wanted == "bubblewrap":
-        raise SandboxError(problem)
-    as_root = os.geteuid() == 0 and not _can_drop_root(tuple(_site_paths()))
-    print(
-        f"grader: warning: {problem}; learner code runs in a plain subprocess with rlimits "
-        "only (no hidden files, no network isolation)"
-        + (
-            "; and AS ROOT, because no unprivileged uid can read this Python: "
-            "do not grade untrusted notebooks like this"
-            if as_root
-            else ""
-        ),
-        file=sys.stderr,
+    wanted = choice if choice is not None else os.environ.get("GRADER_SANDBOX", "")
+    wanted = wanted.strip().lower() or "auto"
+    wanted = ALIASES.get(wanted, wanted)
+    if wanted not in CHOICES:
+        raise ValueError(
+            f"sandbox must be one of {', '.join(CHOICES)} (GRADER_SANDBOX too); got {wanted!r}"
+        )
+    return wanted
+
+
+@functools.cache
+def method(choice: str | None = None) -> str:
+    """The mode to grade in: ``"bubblewrap"``, ``"fallback"`` or ``"none"``.
+
+    ``choice`` (or ``$GRADER_SANDBOX``) is ``"auto"`` (the default: bubblewrap
+    where it works, else the fallback), a mode, or ``"subprocess"`` (the
+    fallback's old name). Every mode but bubblewrap prints a warning on
+    stderr saying which walls the learner's code gets.
+
+    Raises
+    ------
+    SandboxError
+        If the mode asked for cannot run here; for ``"auto"``, when neither
+        bubblewrap nor the fallback can (then only ``"none"`` is left, and it
+        must be asked for).
+    """
+    wanted = normalize(choice)
+    if wanted == "none":
+        _warn(
+            "--sandbox none: learner code runs in a plain subprocess with rlimits only, as "
+            f"uid {os.geteuid()}: it can read every file you can and use the network"
+        )
+        return "none"
+    problems = []
+    if wanted in ("auto", "bubblewrap"):
+        problem, _ = _probe("bubblewrap")
+        if problem is None:
+            return "bubblewrap"
+        if wanted == "bubblewrap":
+            raise SandboxError(problem)
+        problems.append(problem)
+    problem, walls = _probe("fallback")
+    if problem is not None:
+        raise SandboxError(
+            "; ".join([*problems, f"the fallback cannot run: {problem}"])
+            + ". Install bubblewrap, grade as root, or pass --sandbox none to run learner "
+            "code in a plain subprocess anyway (no wall but rlimits)"
+        )
+    why = f"{problems[0]}; " if problems else ""
+    _warn(
+        f"{why}learner code runs in the fallback sandbox without namespaces, behind: "
+        + ", ".join(walls)
     )
-    return "subprocess"
+    if not any(w.startswith("landlock") for w in walls):
+        _warn(
+            "THE KERNEL HAS NO LANDLOCK: only file permissions keep the reference, the "
+            "suites, solutions/ and other learners' notebooks from the child's uid; make "
+            "them unreadable to others (chmod -R o-rwx) before grading"
+        )
+    return "fallback"
+
+
+def walls_of(mode: str) -> tuple[str, ...]:
+    """The walls a child of ``mode`` gets here (as probed; empty for ``"none"``)."""
+    if mode == "none":
+        return ("rlimits",)
+    problem, walls = _probe(mode)
+    return () if problem is not None else walls
 
 
 def _cell_warning(number: int, error: dict[str, Any]) -> str:
@@ -564,7 +1018,8 @@ class SandboxSubmission(Submission):
     The child starts at the first call; a call that times out kills it, fails
     the rest of that question's cases at once, and the next question gets a
     fresh child (cells re-run). A cell that hangs or kills the child is
-    skipped from then on, with a warning.
+    skipped from then on, with a warning. ``deadline`` (a ``time.monotonic()``
+    time) ends the notebook's whole budget: past it, every call fails at once.
     """
 
     def __init__(
@@ -575,9 +1030,18 @@ class SandboxSubmission(Submission):
         hide: Sequence[str] = (),
         sandbox: str | None = None,
         prestart: bool = True,
+        deadline: float | None = None,
     ) -> None:
         super().__init__()
-        self.sandbox = sandbox or method()
+        self._end = float("inf") if deadline is None else deadline
+        self._budget_text: str | None = None
+        self.sandbox = ALIASES.get(sandbox, sandbox) if sandbox else method()
+        if self.sandbox not in MODES:
+            raise ValueError(f"sandbox must be one of {', '.join(MODES)}; got {self.sandbox!r}")
+        self._keep_read = self.sandbox == "fallback" and _fallback_needs()[1]
+        # What the first child reports; until then, what a probe child here got.
+        self.walls: tuple[str, ...] = ()
+        self.missing: dict[str, str] = {}
         self._cells = list(cells)
         self._limits = limits
         self._hide = list(hide)
@@ -588,8 +1052,11 @@ class SandboxSubmission(Submission):
         self._starts = 0
         self.sandbox_error: str | None = None
         # Started now so that its interpreter and numpy load while pytest collects.
-        self._spare: ChildProcess | None = (
-            ChildProcess(self.sandbox, hide=self._hide, limits=self._limits) if prestart else None
+        self._spare: ChildProcess | None = self._new_child() if prestart else None
+
+    def _new_child(self) -> ChildProcess:
+        return ChildProcess(
+            self.sandbox, hide=self._hide, limits=self._limits, keep_read=self._keep_read
         )
 
     # -- child lifecycle ---------------------------------------------------
@@ -601,16 +1068,19 @@ class SandboxSubmission(Submission):
                 raise SubmissionError("crashed", "the notebook's process kept dying; gave up")
             child, self._spare = self._spare, None
             if child is None:
-                child = ChildProcess(self.sandbox, hide=self._hide, limits=self._limits)
+                child = self._new_child()
             try:
-                if child.receive(time.monotonic() + max(60.0, self._limits.timeout)) != {
-                    "ready": True
-                }:
-                    raise _Garbled
+                wait = max(60.0, self._limits.timeout)
+                child.ready(_Deadline(wait, wait, end=self._end))
+            except _OutOfBudget:
+                child.kill()
+                raise SubmissionError("timeout", self._out_of_budget()) from None
             except (_Dead, _Timeout, _Garbled, _TooLarge):
                 text = child.stderr_text() or child.exit_description()
                 child.kill()
                 raise SandboxError(f"the sandbox could not start: {text}") from None
+            if not self.walls:
+                self.walls, self.missing = tuple(child.walls), dict(child.missing)
             if self._run_cells(child):
                 return child
 
@@ -620,14 +1090,20 @@ class SandboxSubmission(Submission):
         for cell in self._cells:
             if cell.number in self._skip:
                 continue
-            deadline = time.monotonic() + timeout
             try:
                 reply = child.request(
-                    {"op": "cell", "number": cell.number, "source": cell.source}, deadline
+                    {"op": "cell", "number": cell.number, "source": cell.source},
+                    self._deadline(child),
                 )
-            except _Timeout:
+            except _OutOfBudget:
                 child.kill()
-                self._skip_cell(cell, f"did not finish within {timeout:g} s")
+                raise SubmissionError("timeout", self._out_of_budget()) from None
+            except _Timeout as exc:
+                child.kill()
+                limit = (
+                    f"{self._limits.backstop:g} s of waiting" if exc.waited else f"{timeout:g} s"
+                )
+                self._skip_cell(cell, f"did not finish within {limit}")
                 return False
             except (_Dead, _Garbled, _TooLarge) as exc:
                 how = (
@@ -651,7 +1127,24 @@ class SandboxSubmission(Submission):
 
     # -- calls -------------------------------------------------------------
 
+    def _deadline(self, child: ChildProcess) -> _Deadline:
+        deadline = child.deadline()
+        deadline.end = self._end
+        return deadline
+
+    def _out_of_budget(self) -> str:
+        """The message of every call once the notebook's budget is spent (warned once)."""
+        if self._budget_text is None:
+            self._budget_text = (
+                "the notebook used up its time budget; this and all later cases were not run"
+            )
+            self.warnings.append(self._budget_text)
+        return self._budget_text
+
     def _call(self, name: str, args: tuple[Any, ...], kwargs: dict[str, Any]) -> Any:
+        if self._budget_text is not None or time.monotonic() >= self._end:
+            self._drop_child()
+            raise SubmissionError("timeout", self._out_of_budget())
         if self._timed_out is not None and self._timed_out[0] == self._question:
             raise SubmissionError("timeout", self._timed_out[1])
         try:
@@ -676,12 +1169,18 @@ class SandboxSubmission(Submission):
                 raise SubmissionError("crashed", self.sandbox_error) from None
         child = self._child
         timeout = self._limits.timeout
-        deadline = time.monotonic() + timeout
         try:
-            reply = child.request(message, deadline)
-        except _Timeout:
+            reply = child.request(message, self._deadline(child))
+        except _OutOfBudget:
             self._drop_child()
-            text = f"{name} timed out after {timeout:g} s"
+            raise SubmissionError("timeout", self._out_of_budget()) from None
+        except _Timeout as exc:
+            self._drop_child()
+            text = (
+                f"{name} timed out after {self._limits.backstop:g} s of waiting (not computing)"
+                if exc.waited
+                else f"{name} timed out after {timeout:g} s"
+            )
             self._timed_out = (self._question, text)
             self.warnings.append(f"question {self._question}: {text}; its other cases were not run")
             raise SubmissionError("timeout", text) from None

@@ -516,6 +516,36 @@ def test_assert_raises_reads_submission_errors():
         assert_raises(_raise(missing), 1)
 
 
+def test_assert_raises_accepts_a_subclass_named_in_the_hierarchy_sent():
+    from grader.errors import SubmissionError, exception_names
+
+    solve = SubmissionError(
+        "raised",
+        "f raised LinAlgError: Singular matrix",
+        exc_type="LinAlgError",
+        exc_mro=exception_names(np.linalg.LinAlgError),
+    )
+    assert solve.exc_mro[:2] == ("LinAlgError", "ValueError")
+    assert_raises(_raise(solve), 1)
+    with pytest.raises(Mismatch, match="expected TypeError, got LinAlgError"):
+        assert_raises(_raise(solve), 1, exc_type="TypeError")
+
+
+def test_a_hierarchy_that_crossed_the_pipe_is_validated():
+    from grader.errors import SubmissionError
+
+    def sent(mro):
+        return SubmissionError.from_dict(
+            {"kind": "raised", "exc_type": "E", "message": "f raised E", "exc_mro": mro}
+        ).exc_mro
+
+    assert sent(["E", "ValueError"]) == ("E", "ValueError")
+    assert sent(["E", "Value Error"]) == ()
+    assert sent(["E"] * 17) == ()
+    assert sent("ValueError") == ()
+    assert sent([1]) == ()
+
+
 # --- containers ------------------------------------------------------------------------
 
 close = functools.partial(assert_scalar_close, atol=1e-9)

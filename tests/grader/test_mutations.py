@@ -1280,6 +1280,29 @@ def test_mutation_loses_points(m):
     assert question.score < question.points, f"{m.question} kept full marks with: {m.bug}"
 
 
+def _cramer_by_solve(p, a, b, c):
+    """A correct barycentric_cramer by np.linalg.solve: a zero-area triangle raises
+    LinAlgError, which is a ValueError."""
+    p_, a_, b_, c_ = (_arr(x) for x in (p, a, b, c))
+    system = np.vstack([np.column_stack([a_, b_, c_]), np.ones(3)])
+    points = np.atleast_2d(p_)
+    right = np.column_stack([points, np.ones(len(points))])
+    weights = np.linalg.solve(system, right.T).T
+    return weights[0] if p_.ndim == 1 else weights
+
+
+def test_an_exception_subclassing_the_expected_one_keeps_full_marks():
+    with pytest.raises(np.linalg.LinAlgError, match="Singular matrix"):
+        _cramer_by_solve([0.5, 0.5], [0, 0], [1, 1], [2, 2])
+    notebook = "05_triangulation_and_barycentric"
+    namespace = dict(reference_namespace(notebook))
+    namespace["barycentric_cramer"] = _cramer_by_solve
+    result = run_suite(notebook, NamespaceSubmission(namespace))
+    question = result.question("barycentric_cramer")
+    assert [c.message for c in question.cases if not c.passed] == []
+    assert question.score == question.points
+
+
 @pytest.mark.parametrize("notebook", NOTEBOOKS)
 def test_every_question_has_a_mutation(notebook):
     mutated = {m.question for m in MUTATIONS if m.notebook == notebook}

@@ -21,7 +21,7 @@ from grader.sandbox import Limits, SandboxSubmission
 BWRAP = sandbox.method() == "bubblewrap"
 needs_bwrap = pytest.mark.skipif(not BWRAP, reason="bubblewrap cannot run here")
 ROOT = os.geteuid() == 0
-MODES = ["subprocess", pytest.param("bubblewrap", marks=needs_bwrap)]
+MODES = ["fallback", "none", pytest.param("bubblewrap", marks=needs_bwrap)]
 
 
 @contextlib.contextmanager
@@ -300,8 +300,12 @@ def can_write(paths):
 """
 
 
-@needs_bwrap
-def test_the_child_cannot_read_the_project_the_solutions_or_other_files(tmp_path):
+WALLED = ["fallback", pytest.param("bubblewrap", marks=needs_bwrap)]
+needs_root = pytest.mark.skipif(not ROOT, reason="the fallback drops root to a uid of its own")
+
+
+@pytest.mark.parametrize("mode", WALLED)
+def test_the_child_cannot_read_the_project_the_solutions_or_other_files(tmp_path, mode):
     secret = tmp_path / "other_submission.ipynb"
     secret.write_text("{}")
     project = Path(__file__).resolve().parents[2]
@@ -317,22 +321,23 @@ def test_the_child_cannot_read_the_project_the_solutions_or_other_files(tmp_path
         str(project / ".venv" / "pyvenv.cfg"),
         "/usr/bin/env",
     ]
-    with child(READ_PROBE) as sub:
+    with child(READ_PROBE, mode=mode) as sub:
         assert sub.can_read(paths) == [False] * 9 + [True]
 
 
-@needs_bwrap
-def test_the_child_writes_only_its_working_dir_and_private_tmp(tmp_path):
+@pytest.mark.parametrize("mode", WALLED)
+def test_the_child_writes_only_its_working_dir_and_private_tmp(tmp_path, mode):
     outside = tmp_path / "fake_results.json"
     host_tmp = Path("/tmp") / f"grader-test-{os.getpid()}"
-    with child(READ_PROBE) as sub:
+    private_tmp = mode == "bubblewrap"  # the fallback has no /tmp of its own: none at all
+    with child(READ_PROBE, mode=mode) as sub:
         result = sub.can_write([str(outside), str(host_tmp), "/usr/pwned", "here.txt", "/tmp/mine"])
-        assert result == [False, True, False, True, True]
+        assert result == [False, private_tmp, False, True, private_tmp]
     assert not outside.exists() and not host_tmp.exists()
 
 
-@needs_bwrap
-def test_the_child_has_no_network():
+@pytest.mark.parametrize("mode", WALLED)
+def test_the_child_has_no_network(mode):
     listener = socket.socket()
     listener.bind(("127.0.0.1", 0))
     listener.listen(1)
@@ -352,7 +357,7 @@ def test_the_child_has_no_network():
         return out
     """
     try:
-        with child(code) as sub:
+        with child(code, mode=mode) as sub:
             assert sub.connect(port) == [False, False, False]
         with pytest.raises(TimeoutError):
             listener.accept()
@@ -409,22 +414,39 @@ def _uid_processes(uid):
     return found
 
 
-@needs_bwrap
-@pytest.mark.skipif(not ROOT, reason="an unprivileged uid is only switched to by root")
-def test_no_process_of_the_child_survives_it():
+@needs_root
+@pytest.mark.parametrize("mode", WALLED)
+def test_no_process_of_the_child_survives_it(mode):
     code = """
-    import subprocess
+    import os, subprocess
     def daemon():
         subprocess.Popen(['sleep', '60'], start_new_session=True)
+        if os.fork() == 0:  # a double fork: the grandchild leaves its parent and session
+            os.setsid()
+            if os.fork() == 0:
+                import time
+                time.sleep(60)
+            os._exit(0)
         return 1
     """
-    with child(code) as sub:
+    with child(code, mode=mode) as sub:
         assert sub.daemon() == 1
-        assert _uid_processes(sandbox._child_uid())
+        uid = sub._child.uid
+        assert len(_uid_processes(uid)) >= 3
     deadline = time.monotonic() + 5
-    while _uid_processes(sandbox._child_uid()) and time.monotonic() < deadline:
+    while _uid_processes(uid) and time.monotonic() < deadline:
         time.sleep(0.05)
-    assert _uid_processes(sandbox._child_uid()) == []
+    assert _uid_processes(uid) == []
+
+
+@needs_root
+@pytest.mark.parametrize("mode", WALLED)
+def test_every_child_gets_a_uid_of_its_own(mode):
+    with child("import os\ndef who():\n    return os.getuid()", mode=mode) as sub:
+        first = sub.who()
+        sub._drop_child()
+        second = sub.who()
+    assert first != second and min(first, second) >= 1_000_000
 
 
 def test_paths_to_hide_under_a_bound_directory_are_masked(tmp_path):
@@ -445,7 +467,8 @@ def test_paths_to_hide_under_a_bound_directory_are_masked(tmp_path):
     assert "--unshare-net" in argv and "--die-with-parent" in argv
 
 
-def test_a_broken_bwrap_falls_back_to_a_subprocess_with_one_warning(tmp_path, monkeypatch, capfd):
+@needs_root
+def test_a_broken_bwrap_falls_back_with_a_warning_naming_its_walls(tmp_path, monkeypatch, capfd):
     fake = tmp_path / "bwrap"
     fake.write_text("#!/bin/sh\necho 'bwrap: setting up uid map: Permission denied' >&2\nexit 1\n")
     fake.chmod(0o755)
@@ -453,22 +476,55 @@ def test_a_broken_bwrap_falls_back_to_a_subprocess_with_one_warning(tmp_path, mo
     monkeypatch.delenv("GRADER_SANDBOX", raising=False)
     sandbox.method.cache_clear()
     sandbox._probe.cache_clear()
+    sandbox._warned.clear()
     try:
-        assert sandbox.method() == "subprocess"
-        assert sandbox.method() == "subprocess"
+        assert sandbox.method() == "fallback"
+        assert sandbox.method() == "fallback"
         err = capfd.readouterr().err
-        assert err.count("warning") == 1 and "Permission denied" in err
+        assert err.count("WARNING") == 1 and "Permission denied" in err
+        assert "fallback sandbox without namespaces, behind: " in err
+        for wall in ("uid", "no_new_privs", "seccomp", "rlimits"):
+            assert f" {wall}," in err or err.rstrip().endswith(wall)
     finally:
         sandbox.method.cache_clear()
         sandbox._probe.cache_clear()
 
 
-def test_grader_sandbox_env_forces_the_subprocess(monkeypatch):
-    monkeypatch.setenv("GRADER_SANDBOX", "subprocess")
+@pytest.mark.parametrize(
+    "value, mode", [("subprocess", "fallback"), ("fallback", "fallback"), ("none", "none")]
+)
+def test_grader_sandbox_env_forces_a_mode(monkeypatch, value, mode):
+    monkeypatch.setenv("GRADER_SANDBOX", value)
     sandbox.method.cache_clear()
     try:
-        assert sandbox.method() == "subprocess"
+        if mode == "fallback" and not ROOT:
+            with pytest.raises(sandbox.SandboxError, match="pass --sandbox none"):
+                sandbox.method()
+        else:
+            assert sandbox.method() == mode
     finally:
+        sandbox.method.cache_clear()
+
+
+def test_an_unknown_sandbox_is_a_clear_error():
+    with pytest.raises(ValueError, match="sandbox must be one of auto, bubblewrap, fallback"):
+        sandbox.method("docker")
+
+
+def test_the_fallback_without_a_uid_change_asks_for_sandbox_none(monkeypatch):
+    # What a laptop without bubblewrap sees: the grader is not root.
+    monkeypatch.setattr(sandbox.os, "geteuid", lambda: 1000)
+    sandbox._fallback_needs.cache_clear()
+    sandbox._probe.cache_clear()
+    sandbox.method.cache_clear()
+    try:
+        with pytest.raises(
+            sandbox.SandboxError, match="not root.*pass --sandbox none to run learner code"
+        ):
+            sandbox.method("fallback")
+    finally:
+        sandbox._fallback_needs.cache_clear()
+        sandbox._probe.cache_clear()
         sandbox.method.cache_clear()
 
 
@@ -540,10 +596,14 @@ def test_the_child_cannot_make_a_nested_user_namespace():
 
 
 def test_the_seccomp_program_is_whole_instructions():
-    program = sandbox.seccomp_program()
-    if program is None:
-        pytest.skip("not x86-64")
-    assert len(program) == 13 * 8
+    from grader import seccomp
+
+    for profile in seccomp.PROFILES:
+        program = seccomp.program(profile)
+        assert len(program) > 8 * 10 and len(program) % 8 == 0
+    assert len(seccomp.program("fallback")) > len(seccomp.program("bubblewrap"))
+    with pytest.raises(ValueError, match="profile must be one of bubblewrap, fallback; got 'x'"):
+        seccomp.program("x")
 
 
 def test_what_a_call_prints_is_kept_capped_for_the_feedback():
@@ -563,3 +623,212 @@ def test_ci_runs_the_grader_behind_bubblewrap():
     if not os.environ.get("CI"):
         pytest.skip("only CI must have bubblewrap; elsewhere the fallback is allowed")
     assert sandbox.method() == "bubblewrap"
+
+
+# -- the seccomp filter, executed: every ABI the kernel accepts ---------------------
+
+# Machine code for one i386 system call through ``int 0x80`` (15 bytes): push rbx;
+# mov eax, NR; mov ebx, ARG; int 0x80; pop rbx; ret. The result is eax (-errno on failure).
+SYSCALLS = """
+import ctypes, errno, mmap, socket
+libc = ctypes.CDLL(None, use_errno=True)
+libc.syscall.restype = ctypes.c_long
+_pages = []
+
+def i386(number, arg):
+    code = (b"\\x53\\xb8" + number.to_bytes(4, "little") + b"\\xbb" + arg.to_bytes(4, "little")
+            + b"\\xcd\\x80\\x5b\\xc3")
+    page = mmap.mmap(-1, 4096, prot=mmap.PROT_READ | mmap.PROT_WRITE | mmap.PROT_EXEC)
+    page.write(code)
+    _pages.append(page)
+    address = ctypes.addressof(ctypes.c_char.from_buffer(page))
+    return ctypes.CFUNCTYPE(ctypes.c_int)(address)()
+
+def native(number, *args):
+    result = libc.syscall(number, *[ctypes.c_long(a) for a in args])
+    return result if result >= 0 else -ctypes.get_errno()
+
+def probe():
+    out = {
+        "i386 getpid": i386(20, 0),
+        "i386 unshare(CLONE_NEWUSER)": i386(310, 0x10000000),
+        "x32 getpid": native(0x40000000 | 39),
+        "x32 unshare(CLONE_NEWUSER)": native(0x40000000 | 272, 0x10000000),
+        "unshare(CLONE_NEWUSER)": native(272, 0x10000000),
+        "clone3": native(435, 0, 0),
+    }
+    for name, number in [("keyctl", 250), ("add_key", 248), ("request_key", 249),
+                         ("io_uring_setup", 425), ("io_uring_enter", 426),
+                         ("io_uring_register", 427), ("bpf", 321), ("userfaultfd", 323),
+                         ("perf_event_open", 298), ("ptrace", 101)]:
+        out[name] = native(number, 0, 0, 0, 0, 0)
+    out["getpid"] = native(39) > 0
+    for family in ("AF_INET", "AF_INET6", "AF_NETLINK", "AF_UNIX"):
+        try:
+            socket.socket(getattr(socket, family), socket.SOCK_DGRAM).close()
+            out[family] = True
+        except OSError as exc:
+            out[family] = exc.errno
+    return out
+"""
+
+ENOSYS, EPERM, EAFNOSUPPORT = 38, 1, 97
+
+
+def _abis_here() -> dict[str, bool]:
+    """Which foreign ABIs this kernel accepts outside the sandbox (the test's own process)."""
+    namespace: dict = {}
+    exec(SYSCALLS, namespace)
+    return {
+        "i386": namespace["i386"](20, 0) == os.getpid(),
+        "x32": namespace["native"](0x40000000 | 39) == os.getpid(),
+    }
+
+
+@pytest.mark.skipif(sys.platform != "linux" or os.uname().machine != "x86_64", reason="x86-64")
+@pytest.mark.parametrize("mode", WALLED)
+def test_the_seccomp_filter_refuses_every_abi_and_the_listed_calls(mode):
+    abis = _abis_here()
+    with child(SYSCALLS, mode=mode) as sub:
+        out = sub.probe()
+    # A foreign ABI fails whatever the call, as if the kernel had none.
+    assert out["i386 getpid"] == -ENOSYS and out["i386 unshare(CLONE_NEWUSER)"] == -ENOSYS
+    assert out["x32 getpid"] == -ENOSYS and out["x32 unshare(CLONE_NEWUSER)"] == -ENOSYS
+    assert out["unshare(CLONE_NEWUSER)"] == -EPERM and out["clone3"] == -ENOSYS
+    for name in ("keyctl", "add_key", "request_key", "io_uring_setup", "io_uring_enter"):
+        assert out[name] == -EPERM, name
+    for name in ("io_uring_register", "bpf", "userfaultfd", "perf_event_open", "ptrace"):
+        assert out[name] == -EPERM, name
+    assert out["getpid"] is True and out["AF_UNIX"] is True
+    if mode == "fallback":
+        assert [out[f] for f in ("AF_INET", "AF_INET6", "AF_NETLINK")] == [EAFNOSUPPORT] * 3
+    # Where the kernel runs i386 code, the test above was not vacuous.
+    assert abis["i386"] or abis["x32"] or os.uname().release.startswith("0")
+
+
+def test_a_plain_subprocess_has_the_back_door_that_the_walls_close():
+    # --sandbox none is what it says: the i386 ABI and the keyrings answer there.
+    if not _abis_here()["i386"]:
+        pytest.skip("this kernel runs no i386 code")
+    with child(SYSCALLS, mode="none") as sub:
+        out = sub.probe()
+    assert out["i386 getpid"] > 0 and out["AF_INET"] is True
+    assert "seccomp" not in sub.walls and "uid" not in sub.walls and "rlimits" in sub.walls
+
+
+# -- resources: cgroups and CPU time ------------------------------------------------
+
+MEMFD = """
+import os
+def hoard(count, mib):
+    fds = []
+    for _ in range(count):
+        fd = os.memfd_create("hoard")
+        os.ftruncate(fd, mib << 20)
+        os.write(fd, b"x" * (mib << 20))
+        fds.append(fd)
+    return len(fds)
+"""
+
+
+@needs_root
+@pytest.mark.parametrize("mode", WALLED)
+def test_memfd_counts_against_the_cgroup_memory_limit(mode):
+    with child(MEMFD, mode=mode, timeout=20, cgroup_memory=256 << 20) as sub:
+        assert sub.hoard(1, 1) == 1
+        assert "cgroup memory 256 MiB" in sub.walls
+        error = _error(sub.hoard, 96, 8)  # 768 MiB in memfds (8 MiB each: RLIMIT_FSIZE)
+        assert error.kind == "crashed"
+        assert "ran out of memory: its processes together used over 256 MiB" in error.message
+
+
+@needs_root
+@pytest.mark.parametrize("mode", WALLED)
+def test_the_walls_are_listed(mode):
+    with child("def f():\n    return 1", mode=mode) as sub:
+        assert sub.f() == 1
+        walls = set(sub.walls)
+    common = {"uid", "seccomp", "rlimits", "cpu-time limit", "cgroup pids 40", "cgroup cpu 1"}
+    assert common <= walls
+    if mode == "fallback":
+        assert {"no_new_privs", "subreaper"} <= walls
+        assert any(w.startswith("landlock v") for w in walls) == (sandbox.landlock_abi() > 0)
+    else:
+        assert "namespaces" in walls
+
+
+BUSY = "import time\nt = time.time()\nwhile time.time() - t < 30:\n    pass\n"
+
+
+def test_the_time_limit_counts_cpu_time_so_a_loaded_machine_changes_no_grade():
+    # A correct function needing 0.5 s of CPU, a 1 s limit, and 8 busy loops on the
+    # machine: on the wall clock it takes several seconds, and still passes.
+    code = """
+    import time
+    def work(seconds):
+        start = time.process_time()
+        while time.process_time() - start < seconds:
+            pass
+        return 'done'
+    """
+    load = [subprocess.Popen([sys.executable, "-c", BUSY]) for _ in range(8)]
+    try:
+        with child(code, timeout=1.0) as sub:
+            sub.work(0.0)
+            start = time.monotonic()
+            assert sub.work(0.5) == "done"
+            waited = time.monotonic() - start
+            assert "cpu-time limit" in sub.walls
+    finally:
+        for process in load:
+            process.kill()
+            process.wait()
+    assert waited > 1.0, "the machine was not loaded enough for this test to mean anything"
+
+
+def test_a_call_that_sleeps_is_stopped_by_the_wall_clock_backstop():
+    with child("import time\ndef nap():\n    time.sleep(60)", timeout=0.5, wall=2.0) as sub:
+        start = time.monotonic()
+        error = _error(sub.nap)
+        assert error.message == "nap timed out after 2 s of waiting (not computing)"
+        assert 1.9 < time.monotonic() - start < 5
+
+
+# -- bubblewrap shows no host path --------------------------------------------------
+
+
+@needs_bwrap
+def test_no_host_path_is_seen_inside_bubblewrap():
+    code = """
+    import os, sys
+    def seen():
+        texts = []
+        for pid in os.listdir('/proc'):
+            if pid.isdigit():
+                with open(f'/proc/{pid}/cmdline', 'rb') as f:
+                    texts.append(f.read().decode(errors='replace'))
+        with open('/proc/self/mountinfo') as f:
+            mounts = f.read()
+        return [sys.prefix, ' '.join(texts), os.listdir('/opt/python/lib'), mounts]
+    """
+    with child(code) as sub:
+        prefix, cmdlines, libdir, mounts = sub.seen()
+    assert prefix == "/opt/python"
+    host = [str(Path(__file__).resolve().parents[2]), sys.prefix, sys.base_prefix, "/root"]
+    host.append(str(sandbox.runtime_dir()))
+    for path in host:
+        assert path not in cmdlines, path
+    version = f"{sys.version_info[0]}.{sys.version_info[1]}"
+    assert set(libdir) <= {f"python{version}", f"libpython{version}.so.1.0"}
+
+
+# -- the exception's class hierarchy crosses the boundary ---------------------------
+
+
+@pytest.mark.parametrize("mode", MODES)
+def test_a_raised_exception_carries_its_bases(mode):
+    code = "import numpy as np\ndef f():\n    np.linalg.solve(np.zeros((2, 2)), np.ones(2))"
+    with child(code, mode=mode) as sub:
+        error = _error(sub.f)
+    assert error.exc_type == "LinAlgError"
+    assert error.exc_mro[:4] == ("LinAlgError", "ValueError", "Exception", "BaseException")
