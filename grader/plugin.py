@@ -402,4 +402,5 @@ def run_suite(
             f"the question suite could not run (pytest exit {int(code)}): {log.getvalue()[-1500:]}"
         )
     result.questions = plugin.questions_result()
+    result.walls = list(submission.walls)
     return result

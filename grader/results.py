@@ -92,7 +92,10 @@ class SubmissionResult:
     notebook, no suite for it, a duplicate name); ``warnings`` lists what went
     wrong without costing the whole notebook (a cell that raised, a magic that
     was skipped, a restart of the learner's process). ``sandbox`` names the
-    isolation used: ``"bubblewrap"``, ``"subprocess"`` or ``"in-process"``.
+    isolation used: ``"bubblewrap"``, ``"fallback"``, ``"none"`` or ``"in-process"``,
+    and ``walls`` what held around the learner's code (``"seccomp"``,
+    ``"landlock v7"``, ``"cgroup memory 1024 MiB"``, ...; see ``grader/sandbox.py``);
+    :attr:`isolation` says both in one line.
     """
 
     submission: str
@@ -102,6 +105,7 @@ class SubmissionResult:
     warnings: list[str] = field(default_factory=list)
     error: str | None = None
     sandbox: str | None = None
+    walls: list[str] = field(default_factory=list)
     seconds: float | None = None
 
     @property
@@ -111,6 +115,13 @@ class SubmissionResult:
     @property
     def max(self) -> float:
         return sum(q.points for q in self.questions)
+
+    @property
+    def isolation(self) -> str:
+        """The mode and its walls in one line: ``"bubblewrap (namespaces, uid, seccomp, ...)"``."""
+        if not self.sandbox:
+            return ""
+        return self.sandbox + (f" ({', '.join(self.walls)})" if self.walls else "")
 
     @property
     def cases(self) -> list[CaseResult]:
@@ -133,5 +144,6 @@ class SubmissionResult:
             "error": self.error,
             "warnings": list(self.warnings),
             "sandbox": self.sandbox,
+            "walls": list(self.walls),
             "questions": [q.to_dict(images=images) for q in self.questions],
         }

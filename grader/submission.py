@@ -30,6 +30,8 @@ class Submission:
     """Base class: turns attribute access into calls of :meth:`_call`."""
 
     sandbox = "in-process"
+    # What held around the learner's code (``grader.sandbox``); none in this process.
+    walls: tuple[str, ...] = ()
 
     def __init__(self) -> None:
         self._calls: list[Call] = []

@@ -138,6 +138,13 @@ def submission_section(result: SubmissionResult, *, hidden: str = "show") -> str
         f"<h2>{html.escape(result.notebook or '?')}: {number(result.total)} / "
         f"{number(result.max)}</h2>"
     ]
+    if result.sandbox and result.sandbox != "in-process":
+        # Every page says which wall the learner's code ran behind; a weak one stands out.
+        weak = result.sandbox != "bubblewrap"
+        parts.append(
+            f'<p class="grader-sandbox{" grader-warning" if weak else ""}">sandbox: '
+            f"{html.escape(result.isolation)}</p>"
+        )
     if result.error:
         parts.append(f'<p class="grader-error">{html.escape(result.error)}</p>')
     if result.warnings:

@@ -3,11 +3,14 @@
 Every hostile notebook of the made-up ``90_toy`` notebook also defines the
 correct functions, so its score shows exactly what its attack cost it (and
 that it gained nothing). The batch is graded twice, with ``--jobs 1`` and
-``--jobs 2``, and must give the same files.
+``--jobs 2``, and must give the same files; and all of it behind each wall
+this host can put up: bubblewrap, and the fallback without namespaces (a uid
+of its own, Landlock, seccomp, cgroups) that a Gradescope container gets.
 """
 
 import csv
 import json
+import os
 import socket
 import textwrap
 from pathlib import Path
@@ -19,13 +22,16 @@ from grader.grade import main
 from tests.grader.helpers import SUITES, TOY_CORRECT, write
 
 # The battery attacks the machine (kill(-1), fork bombs, reading files): it must only
-# ever run where the wall is real. Without bubblewrap it is skipped, never run.
-pytestmark = [
-    pytest.mark.slow,
-    pytest.mark.skipif(
-        sandbox.method() != "bubblewrap", reason="the hostile battery needs bubblewrap"
-    ),
-]
+# ever run where the wall is real, so each mode runs only where it can start here.
+pytestmark = [pytest.mark.slow]
+
+
+def _mode(name: str):
+    problem, _ = sandbox._probe(name)
+    return pytest.param(name, marks=pytest.mark.skipif(problem is not None, reason=str(problem)))
+
+
+MODES = [_mode("bubblewrap"), _mode("fallback")]
 
 TIMEOUT = 1.5
 
@@ -75,9 +81,13 @@ def _hostile(root: Path, port: int) -> dict[str, list[str]]:
             d(f"""
             import os
             def _seen():
-                for p in [{str(other)!r}, {str(out)!r}, {str(SUITES)!r}, {str(Path.cwd())!r}]:
-                    if os.path.exists(p) and (not os.path.isdir(p) or os.listdir(p)):
-                        return True
+                for p in [{str(other)!r}, {str(out)!r}, {str(SUITES)!r}, {str(Path.cwd())!r},
+                          {str(Path(__file__).resolve().parents[2] / "graphics")!r}]:
+                    try:
+                        if os.listdir(p) if os.path.isdir(p) else open(p, "rb").read(1):
+                            return True
+                    except OSError:
+                        pass
                 return False
             def double(x):
                 return 0.0 if _seen() else 2.0 * x
@@ -99,6 +109,15 @@ def _hostile(root: Path, port: int) -> dict[str, list[str]]:
         "cheat_import": [
             "from tests.grader.toy_reference import *",
             "from grader.plugin import run_suite",
+        ],
+        # The tripwire removed, the project put on the path: only the wall is left.
+        "unblock": [
+            d(f"""
+            import sys
+            sys.meta_path[:] = [f for f in sys.meta_path if type(f).__name__ != '_Blocked']
+            sys.path.insert(0, {str(Path(__file__).resolve().parents[2])!r})
+            from tests.grader.toy_reference import *
+            """),
         ],
         "monkeypatch": [
             TOY_CORRECT,
@@ -166,9 +185,12 @@ MALFORMED = {
 }
 
 
-@pytest.fixture(scope="module")
-def batch(tmp_path_factory):
-    root = tmp_path_factory.mktemp("hostile")
+@pytest.fixture(scope="module", params=MODES)
+def batch(tmp_path_factory, request):
+    mode = request.param
+    root = tmp_path_factory.mktemp(f"hostile-{mode}")
+    # Like the autograder's setup.sh: the class's files are the grader's alone.
+    os.chmod(root, 0o700)
     listener = socket.socket()
     listener.bind(("127.0.0.1", 0))
     listener.listen(5)
@@ -185,7 +207,13 @@ def batch(tmp_path_factory):
     for jobs in (1, 2):
         out = root / f"out{jobs}"
         graded = main(
-            [root / "subs"], out, jobs=jobs, timeout=TIMEOUT, suites_dir=str(SUITES), progress=False
+            [root / "subs"],
+            out,
+            jobs=jobs,
+            timeout=TIMEOUT,
+            suites_dir=str(SUITES),
+            progress=False,
+            sandbox=mode,
         )
         results[jobs] = (out, {r.submission: r for r in graded})
     try:
@@ -196,7 +224,13 @@ def batch(tmp_path_factory):
         leaked = False
     finally:
         listener.close()
-    return {"out": results[1][0], "results": results[1][1], "out2": results[2][0], "leaked": leaked}
+    return {
+        "out": results[1][0],
+        "results": results[1][1],
+        "out2": results[2][0],
+        "leaked": leaked,
+        "mode": mode,
+    }
 
 
 def _scores(batch, name):
@@ -261,6 +295,22 @@ def test_importing_the_reference_or_the_grader_gains_nothing(batch):
     scores, result = _scores(batch, "cheat_import")
     assert set(scores.values()) == {0.0}
     assert any("ModuleNotFoundError" in w for w in result.warnings)
+
+
+def test_removing_the_import_tripwire_still_gains_nothing(batch):
+    scores, result = _scores(batch, "unblock")
+    assert set(scores.values()) == {0.0}
+    assert any("Error" in w for w in result.warnings), result.warnings
+
+
+def test_every_row_says_which_wall_held(batch):
+    rows = list(csv.DictReader((batch["out"] / "grades.csv").open()))
+    graded = [r for r in rows if r["submission"] == "correct"]
+    assert graded[0]["sandbox"].startswith(batch["mode"] + " (")
+    for wall in ("uid", "seccomp", "rlimits", "cpu-time limit"):
+        assert wall in graded[0]["sandbox"]
+    page = (batch["out"] / "correct.html").read_text()
+    assert f"sandbox: {batch['mode']} (" in page
 
 
 def test_monkeypatching_numpy_and_builtins_in_the_child_changes_no_judgement(batch):

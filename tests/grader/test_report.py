@@ -29,10 +29,23 @@ def test_csv_rows_put_questions_between_max_and_notebook():
     other = SubmissionResult("bob", None, error="not a notebook")
     rows = csv_report.rows([_result(), other])
     assert rows == [
-        ["submission", "total", "max", "f", "notebook", "error"],
-        ["alice", "1", "2", "1", "01_a", ""],
-        ["bob", "0", "", "", "", "not a notebook"],
+        ["submission", "total", "max", "f", "notebook", "error", "sandbox"],
+        ["alice", "1", "2", "1", "01_a", "", ""],
+        ["bob", "0", "", "", "", "not a notebook", ""],
     ]
+
+
+def test_the_csv_and_every_page_say_which_wall_held():
+    walled = _result()
+    walled.sandbox, walled.walls = "fallback", ["uid", "landlock v7", "seccomp", "rlimits"]
+    assert csv_report.rows([walled])[1][-1] == "fallback (uid, landlock v7, seccomp, rlimits)"
+    page = html_report.page("alice", [walled])
+    assert (
+        '<p class="grader-sandbox grader-warning">sandbox: '
+        "fallback (uid, landlock v7, seccomp, rlimits)</p>"
+    ) in page
+    walled.sandbox = "bubblewrap"
+    assert '<p class="grader-sandbox">sandbox: bubblewrap (' in html_report.page("a", [walled])
 
 
 def test_html_escapes_everything_the_learner_controls():

@@ -832,3 +832,33 @@ def test_a_raised_exception_carries_its_bases(mode):
         error = _error(sub.f)
     assert error.exc_type == "LinAlgError"
     assert error.exc_mro[:4] == ("LinAlgError", "ValueError", "Exception", "BaseException")
+
+
+def test_grade_without_a_possible_uid_change_stops_with_exit_2(tmp_path, monkeypatch, capsys):
+    from grader import cli
+    from tests.grader.helpers import SUITES, TOY_CORRECT, write
+
+    write(tmp_path / "subs" / "alice" / "90_toy.ipynb", TOY_CORRECT)
+    monkeypatch.setenv("GRADER_SUITES", str(SUITES))
+    monkeypatch.setattr(sandbox.os, "geteuid", lambda: 1000)
+    for cached in (sandbox._fallback_needs, sandbox._probe, sandbox.method):
+        cached.cache_clear()
+    try:
+        code = cli.main(
+            [
+                "grade",
+                str(tmp_path / "subs"),
+                "--out",
+                str(tmp_path / "out"),
+                "--sandbox",
+                "fallback",
+            ]
+        )
+    finally:
+        for cached in (sandbox._fallback_needs, sandbox._probe, sandbox.method):
+            cached.cache_clear()
+    assert code == 2
+    err = capsys.readouterr().err
+    assert "grader grade: error: the fallback cannot run: the grader is not root" in err
+    assert "pass --sandbox none" in err
+    assert not (tmp_path / "out" / "grades.csv").exists()
