@@ -3,28 +3,37 @@
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 
 from grader.report.html import HIDDEN_CASES
 
 
 def _grade(args: argparse.Namespace) -> int:
-    from grader.grade import main
+    from grader.grade import InputError, main
+    from grader.sandbox import SandboxError
 
-    results = main(
-        args.submissions,
-        args.out,
-        jobs=args.jobs,
-        timeout=args.timeout,
-        hidden=args.hidden_cases,
-    )
+    try:
+        results = main(
+            args.submissions,
+            args.out,
+            jobs=args.jobs,
+            timeout=args.timeout,
+            hidden=args.hidden_cases,
+            budget=args.budget,
+            force=args.force,
+            sandbox=args.sandbox,
+        )
+    except (InputError, SandboxError) as exc:
+        print(f"grader grade: error: {exc}", file=sys.stderr)
+        return 2
     errors = sum(1 for r in results if r.error)
     print(
         f"graded {len(results)} notebook(s) into {args.out}/grades.csv"
         + (f"; {errors} with errors (see the error column)" if errors else ""),
         file=sys.stderr,
     )
-    return 0
+    return 1 if args.strict and errors else 0
 
 
 def _check(args: argparse.Namespace) -> int:
@@ -37,7 +46,7 @@ def _release(args: argparse.Namespace) -> int:
     from grader.release import ReleaseError, main
 
     try:
-        written = main(args.solutions_dir, args.notebooks_dir)
+        written = main(args.solutions_dir, args.notebooks_dir, force=args.force)
     except ReleaseError as exc:
         print(f"grader release: error: {exc}", file=sys.stderr)
         return 1
@@ -68,6 +77,15 @@ def _gradescope(args: argparse.Namespace) -> int:
     return 0
 
 
+def _version() -> str:
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version("graphics-course")
+    except PackageNotFoundError:
+        return "(not installed)"
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="grader",
@@ -77,6 +95,7 @@ def build_parser() -> argparse.ArgumentParser:
             "the tests and comparisons run in the grader."
         ),
     )
+    parser.add_argument("--version", action="version", version=f"%(prog)s {_version()}")
     verbs = parser.add_subparsers(dest="verb", metavar="VERB")
 
     grade = verbs.add_parser(
@@ -89,10 +108,17 @@ def build_parser() -> argparse.ArgumentParser:
             "any other file after itself, its notebook read from the metadata "
             '{"grader": {"notebook": "NN_name"}}. Writes DIR/grades.csv (submission, total, '
             "max, one column per question, notebook, error; one row per learner and notebook), "
-            "DIR/<submission>.json (every case) and DIR/<submission>.html (feedback)."
+            "DIR/<submission>.json (every case) and DIR/<submission>.html (feedback). "
+            "Learner names may start with '-': put the options first and '--' before the "
+            "submissions, as in: grader grade --out DIR -- subs/*"
         ),
     )
-    grade.add_argument("submissions", nargs="+", metavar="SUBMISSIONS", help="notebooks or folders")
+    grade.add_argument(
+        "submissions",
+        nargs="+",
+        metavar="SUBMISSIONS",
+        help="the class's folder (one folder or one notebook per learner), or notebooks",
+    )
     grade.add_argument("--out", required=True, metavar="DIR", help="output directory")
     grade.add_argument(
         "--jobs", type=int, default=1, metavar="N", help="worker processes (default 1)"
@@ -113,6 +139,33 @@ def build_parser() -> argparse.ArgumentParser:
             "'summary' as pass/fail only, so their inputs and answers do not leak to learners; "
             "the JSON always has every case"
         ),
+    )
+    grade.add_argument(
+        "--budget",
+        type=float,
+        default=120.0,
+        metavar="S",
+        help=(
+            "seconds one notebook may take in all: reading it, its cells, its calls and "
+            "judging its answers (default 120)"
+        ),
+    )
+    grade.add_argument("--force", action="store_true", help="replace a gradebook already in --out")
+    grade.add_argument(
+        "--sandbox",
+        choices=("auto", "bubblewrap", "fallback", "none"),
+        default=None,
+        help=(
+            "the wall around learner code: 'auto' (default, or $GRADER_SANDBOX): bubblewrap "
+            "where it runs, else the fallback (as root: a uid of its own, Landlock, seccomp, "
+            "cgroups); 'none' is a plain subprocess with rlimits only and must be asked for. "
+            "grades.csv and every feedback page say which wall each notebook got"
+        ),
+    )
+    grade.add_argument(
+        "--strict",
+        action="store_true",
+        help="exit with status 1 when any row has an error (for scripts and CI)",
     )
     grade.set_defaults(run=_grade)
 
@@ -143,11 +196,21 @@ def build_parser() -> argparse.ArgumentParser:
         description=(
             "Copy every notebook of SOLUTIONS_DIR into NOTEBOOKS_DIR with each region between "
             "'### BEGIN SOLUTION' and '### END SOLUTION' replaced by "
-            "raise NotImplementedError(...), outputs cleared; byte-identical on re-runs."
+            "raise NotImplementedError(...), outputs cleared; byte-identical on re-runs. "
+            "Refuses to write into SOLUTIONS_DIR (or a folder inside or around it), and to "
+            "overwrite a learner notebook changed since its release, unless --force."
         ),
     )
     release.add_argument("solutions_dir", metavar="SOLUTIONS_DIR")
     release.add_argument("notebooks_dir", metavar="NOTEBOOKS_DIR")
+    release.add_argument(
+        "--force",
+        action="store_true",
+        help=(
+            "overwrite learner notebooks even when they were changed after their release "
+            "or hold solution markers (without it, such files stop the release, named)"
+        ),
+    )
     release.set_defaults(run=_release)
 
     gradescope = verbs.add_parser(
@@ -189,8 +252,10 @@ def main(argv: list[str] | None = None) -> int:
         return 0
     if getattr(args, "jobs", 1) < 1:
         parser.error(f"--jobs must be >= 1; got {args.jobs}")
-    if getattr(args, "timeout", 1) <= 0:
-        parser.error(f"--timeout must be > 0; got {args.timeout}")
+    for option in ("timeout", "budget"):
+        value = getattr(args, option, 1.0)
+        if not (math.isfinite(value) and value > 0):
+            parser.error(f"--{option} must be a number > 0; got {value}")
     try:
         return args.run(args)
     except KeyboardInterrupt:

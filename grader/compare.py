@@ -423,20 +423,35 @@ def assert_same_pixels(got: Any, expected: Any, *, ordered: bool) -> None:
                 got=got,
             )
         return
-    want = {tuple(int(v) for v in r) for r in exp}
-    rows = [tuple(int(v) for v in r) for r in got]
-    have = set(rows)
-    missing = sorted(want - have)
-    extra = sorted(have - want)
+    if len(got) > 4 * len(exp) + 1024:
+        raise Mismatch(f"expected {len(exp)} pixels, got {len(got)}", expected=exp, got=got)
+    # Set arithmetic on sorted unique rows in numpy: never a Python loop over the
+    # learner's rows, whose number is bounded just above.
+    want = np.unique(exp.astype(np.int64), axis=0)
+    rows = got.astype(np.int64, copy=False)
+    have, counts = np.unique(rows, axis=0, return_counts=True)
+
+    def absent(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        """Rows of ``a`` not in ``b`` (both sorted and unique)."""
+        if not len(b):
+            return a
+        both = np.concatenate([a, b])
+        _, index, count = np.unique(both, axis=0, return_index=True, return_counts=True)
+        return both[np.sort(index[(count == 1) & (index < len(a))])]
+
+    def listed(found: np.ndarray) -> str:
+        shown = [tuple(int(v) for v in r) for r in found[:4]]
+        more = len(found) - len(shown)
+        return _pixel_list(shown) + (f" and {more} more" if more else "")
+
+    missing, extra = absent(want, have), absent(have, want)
     parts = []
-    if missing:
-        parts.append(f"missing {len(missing)} pixel(s) {_pixel_list(missing)}")
-    if extra:
-        parts.append(f"{len(extra)} extra pixel(s) {_pixel_list(extra)}")
-    if not parts and len(rows) != len(have):
-        seen: set[tuple[int, ...]] = set()
-        twice = [r for r in rows if r in seen or seen.add(r)]
-        parts.append(f"pixel(s) listed more than once {_pixel_list(sorted(set(twice)))}")
+    if len(missing):
+        parts.append(f"missing {len(missing)} pixel(s) {listed(missing)}")
+    if len(extra):
+        parts.append(f"{len(extra)} extra pixel(s) {listed(extra)}")
+    if not parts and len(have) != len(rows):
+        parts.append(f"pixel(s) listed more than once {listed(have[counts > 1])}")
     if parts:
         raise Mismatch("; ".join(parts), expected=exp, got=got)
 

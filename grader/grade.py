@@ -1,47 +1,88 @@
-"""``grader grade``: a batch of notebooks through the sandbox, a pool and a progress bar.
+"""``grader grade``: a batch of notebooks through the sandbox, a pool of workers and a progress bar.
 
-Naming: a notebook whose file name is the course's own (``01_transformations_2d.ipynb``,
-also ``-Copy1``/`` (1)`` variants) is named after its folder, the learner
-(``subs/alice/01_transformations_2d.ipynb`` → ``alice``); any other file is
-named after itself (``alice.ipynb`` with ``{"grader": {"notebook": ...}}``
-metadata → ``alice``). One learner may hand in several notebooks: each is its
-own row of ``grades.csv`` (``submission`` plus a ``notebook`` column), and
-the learner's ``<submission>.json`` and ``<submission>.html`` hold them all.
-Two files that would give the same (submission, notebook) are an error row
-each and neither is graded.
+Whose a notebook is, and which files are read at all, is :mod:`grader.intake`'s
+business: the learner is the top-level folder under the folder given
+(``subs/alice/01_transformations_2d.ipynb`` → ``alice``, ``subs/alice/x.ipynb``
+too), a notebook lying directly in it is named after itself (``subs/bob.ipynb``
+→ ``bob``). Which notebook a file is comes from its name
+(``01_transformations_2d.ipynb``, also ``-Copy1``/`` (1)``), else its metadata
+``{"grader": {"notebook": ...}}``, else a file name holding one course name.
+One learner may hand in several notebooks: each is its own row of
+``grades.csv`` and the learner's ``<name>.json`` and ``<name>.html`` hold them all.
+
+A learner's own duplicates (two files for one notebook) are resolved, not
+zeroed: the file named exactly like the course's notebook wins, else the newest;
+the row's warnings name the files left out. Two learners who would share a
+name are an error row each, and so are two paths to one file in two folders.
+
+Every notebook has a wall-clock budget (:attr:`Settings.budget`) that covers
+reading it, running its cells and calls, and judging its answers: calls past
+it fail at once, and a worker still busy with it shortly after is killed, its
+row an error. Each learner's reports are written as soon as their last notebook
+is graded and ``grades.csv`` after every notebook, so an interrupted run keeps
+what it finished.
 """
 
 from __future__ import annotations
 
 import os
-import re
+import resource
 import sys
 import time
 from collections import defaultdict
-from collections.abc import Iterable, Sequence
-from concurrent.futures import ProcessPoolExecutor, as_completed
-from dataclasses import dataclass
+from collections.abc import Callable, Iterable, Sequence
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from grader import intake
 from grader import notebook as nb
 from grader.errors import SubmissionError
+from grader.intake import InputError, safe_name
 from grader.results import SubmissionResult
 from grader.sandbox import Limits, SandboxError, SandboxSubmission, method
 from grader.submission import Submission
 from grader.suites import find_suites
 
+__all__ = ["InputError", "Job", "Settings", "grade_all", "grade_one", "main", "plan", "safe_name"]
+
 DEFAULT_TIMEOUT = 10.0
+DEFAULT_BUDGET = 120.0
+# After its budget a notebook's calls fail at once; judging those failures takes
+# moments, so a worker that is still busy this long after is stuck in the grader.
+KILL_GRACE = 15.0
+# What one worker (the judge: pytest, the reference, the comparisons) may use.
+WORKER_MEMORY = 6 << 30
+
+
+@dataclass(frozen=True)
+class Settings:
+    """How every notebook of a batch is graded.
+
+    ``limits`` bound each child (see :class:`grader.sandbox.Limits`), ``budget``
+    is the wall-clock seconds one notebook may take in all, ``hide`` the paths no
+    child may see, ``sandbox`` the isolation to use (None: the best available),
+    ``grace`` how long after its budget a worker busy with a notebook is killed.
+    """
+
+    limits: Limits = field(default_factory=Limits)
+    budget: float = DEFAULT_BUDGET
+    hide: tuple[str, ...] = ()
+    sandbox: str | None = None
+    suites_dir: str | None = None
+    grace: float = KILL_GRACE
 
 
 @dataclass
 class Job:
-    """One notebook to grade, already named."""
+    """One notebook to grade: its file, its learner, which notebook it is, or why it can't be."""
 
     path: str
     submission: str
     notebook: str | None
     error: str | None = None
+    warnings: list[str] = field(default_factory=list)
+    report: str | None = None
 
 
 class DeadSubmission(Submission):
@@ -57,73 +98,215 @@ class DeadSubmission(Submission):
         raise SubmissionError("missing", self._why)
 
 
-def safe_name(name: str) -> str:
-    """A learner's name fit for a file name: ``alice``, ``bob.smith``; never empty or hidden.
-
-    Examples
-    --------
-    >>> safe_name("Ann Lee/../x"), safe_name(".."), safe_name("ok-1")
-    ('Ann_Lee_.._x', '_..', 'ok-1')
-    """
-    cleaned = re.sub(r"[^A-Za-z0-9._@+-]", "_", name) or "_"
-    return "_" + cleaned if cleaned.startswith(".") else cleaned
-
-
 def find_notebooks(paths: Iterable[str | os.PathLike[str]]) -> list[Path]:
-    """Notebooks named or inside the folders named (recursively), each once, sorted."""
-    found: dict[str, Path] = {}
-    for given in paths:
-        path = Path(given)
-        if path.is_dir():
-            candidates = [
-                p
-                for p in path.rglob("*.ipynb")
-                if not any(part.startswith(".") for part in p.relative_to(path).parts)
-            ]
-        else:
-            candidates = [path]
-        for candidate in candidates:
-            found.setdefault(os.path.realpath(candidate), candidate)
-    return sorted(found.values(), key=lambda p: str(p))
+    """The notebooks :func:`plan` would look at, sorted (links and special files included)."""
+    return sorted({Path(f.path) for f in intake.collect(list(paths), [])}, key=str)
 
 
-def plan(paths: Iterable[str | os.PathLike[str]], suites_dir: str | None = None) -> list[Job]:
-    """Name every notebook and mark the unreadable, unknown and duplicate ones."""
+def _which(found: intake.Found, known: list[str]) -> tuple[str | None, str | None, bool]:
+    """Which notebook a file is, why it cannot be graded, and whether its name is exact."""
+    name = Path(found.path).name
+    by_name = intake.course_name(name, known)
+    if found.error is not None:
+        return by_name, found.error, False
+    if by_name is not None:
+        return by_name, None, not intake.is_copy(name, by_name)
+    try:
+        notebook, _ = nb.identify(found.path, nb.read(found.path), known)
+    except nb.NotebookError as exc:
+        return None, str(exc), False
+    except Exception as exc:  # a hostile file must cost its own row only
+        return None, f"{name} cannot be read: {type(exc).__name__}", False
+    if notebook is None:
+        return (
+            None,
+            f"{name}: cannot tell which notebook this is; name it like "
+            f"{known[0] if known else 'NN_name'}.ipynb or set its metadata "
+            '{"grader": {"notebook": "NN_name"}}',
+            False,
+        )
+    return notebook, None, False
+
+
+def plan(paths: Sequence[str | os.PathLike[str]], suites_dir: str | None = None) -> list[Job]:
+    """Every notebook to grade, named after its learner, with the unreadable ones marked.
+
+    Raises
+    ------
+    InputError
+        When a path does not exist, is neither a folder nor a notebook, or a
+        folder holds no notebook.
+    """
     known = list(find_suites(suites_dir))
+    found = intake.collect(list(paths), known)
+
+    # Who is who: one source (a folder, or a file's own name) per learner name.
+    sources: dict[str, set[tuple[str, bool]]] = defaultdict(set)
+    for f in found:
+        where = os.path.realpath(_learner_folder(f)) if f.by_folder else f.path
+        sources[f.learner].add((where, f.by_folder))
+    by_folder = {name for name, s in sources.items() if any(flag for _, flag in s)}
+
+    # One file reached from two learners' folders.
+    owners: dict[tuple[int, int], set[str]] = defaultdict(set)
+    paths_of: dict[tuple[int, int], list[str]] = defaultdict(list)
+    for f in found:
+        if f.identity is not None:
+            owners[f.identity].add(f.learner)
+            paths_of[f.identity].append(f.path)
+
     jobs: list[Job] = []
-    for path in find_notebooks(paths):
-        error = None
-        notebook, from_name = nb.identify(path, {}, known)
-        if not path.exists():
-            error = f"{path} does not exist"
-        elif not from_name:
-            # Only a file its name does not identify is read here (for its metadata);
-            # the worker reads every notebook anyway and reports a broken one.
-            try:
-                notebook, from_name = nb.identify(path, nb.read(path), known)
-            except nb.NotebookError as exc:
-                error = str(exc)
-        folder = Path(os.path.realpath(path)).parent.name
-        name = safe_name(folder if from_name else path.stem)
-        if notebook is None and error is None:
+    exact: dict[int, bool] = {}
+    seen_identity: dict[tuple[str, tuple[int, int]], Job] = {}
+    for f in sorted(found, key=lambda f: f.path):
+        notebook, error, is_exact = _which(f, known)
+        if error is None and not f.by_folder and f.learner in by_folder:
             error = (
-                f"{path.name}: cannot tell which notebook this is; name it like "
-                f"{known[0] if known else 'NN_name'}.ipynb or set its metadata "
-                '{"grader": {"notebook": "NN_name"}}'
+                f"{Path(f.path).name} would be graded as {f.learner}, who has a folder of "
+                "their own; not graded (put each learner's notebooks in their own folder)"
             )
-        jobs.append(Job(str(path), name, notebook, error))
-    by_key: dict[tuple[str, str | None], list[Job]] = defaultdict(list)
+        elif (
+            error is None
+            and len(same := {p for p, k in sources[f.learner] if k == f.by_folder}) > 1
+        ):
+            places = sorted(same)
+            error = (
+                f"{len(places)} different submissions are all named {f.learner} "
+                f"({', '.join(places)}); none was graded"
+            )
+        elif error is None and f.identity is not None and len(owners[f.identity]) > 1:
+            error = (
+                "the same file is handed in by "
+                f"{len(owners[f.identity])} learners ({', '.join(sorted(paths_of[f.identity]))}); "
+                "none was graded"
+            )
+        if error is None and f.identity is not None:
+            first = seen_identity.get((f.learner, f.identity))
+            if first is not None:
+                if f.path != first.path:
+                    first.warnings.append(f"{f.path} is the same file as {first.path}; graded once")
+                continue
+        job = Job(f.path, f.learner, notebook, error)
+        if error is None and f.identity is not None:
+            seen_identity[(f.learner, f.identity)] = job
+        exact[id(job)] = is_exact
+        jobs.append(job)
+
+    jobs = _resolve_duplicates(jobs, exact, {f.path: f.mtime for f in found})
+    names = intake.output_names(job.submission for job in jobs)
     for job in jobs:
-        by_key[(job.submission, job.notebook)].append(job)
-    for (name, notebook), same in by_key.items():
-        if len(same) > 1:
-            files = ", ".join(j.path for j in same)
-            for job in same:
-                job.error = (
-                    f"{len(same)} files would be graded as {name}"
-                    f"{' / ' + notebook if notebook else ''} ({files}); none was graded"
-                )
+        job.report = names[job.submission]
     return sorted(jobs, key=lambda j: (j.submission, j.notebook or "", j.path))
+
+
+def _learner_folder(f: intake.Found) -> str:
+    relative = Path(f.path).relative_to(f.root).parts
+    return str(Path(f.root) / relative[0]) if len(relative) >= 2 else f.root
+
+
+def _resolve_duplicates(
+    jobs: list[Job], exact: dict[int, bool], mtimes: dict[str, float]
+) -> list[Job]:
+    """One job per (learner, notebook): the exactly named file, else the newest; others noted."""
+    groups: dict[tuple[str, str], list[Job]] = defaultdict(list)
+    kept: list[Job] = []
+    for job in jobs:
+        if job.notebook is None:
+            kept.append(job)
+        else:
+            groups[(job.submission, job.notebook)].append(job)
+    for (_, notebook), same in groups.items():
+        readable = [j for j in same if j.error is None]
+        if len(same) == 1 or not readable:
+            kept.extend(same)
+            continue
+        readable.sort(key=lambda j: (not exact[id(j)], -mtimes.get(j.path, 0.0), j.path))
+        chosen = readable[0]
+        rule = "named like the course's notebook" if exact[id(chosen)] else "the newest"
+        for other in same:
+            if other is chosen:
+                continue
+            why = f" ({other.error})" if other.error else ""
+            chosen.warnings.append(
+                f"also handed in {other.path} for {notebook}{why}; graded {chosen.path}, {rule}"
+            )
+        kept.append(chosen)
+    return kept
+
+
+# -- one notebook ------------------------------------------------------------
+
+
+def grade_job(job: Job, settings: Settings) -> SubmissionResult:
+    """Grade one job within its budget; never raises for anything a notebook does."""
+    from grader.plugin import run_suite
+
+    started = time.monotonic()
+    deadline = started + settings.budget
+    try:
+        result = _grade(job, settings, deadline, run_suite)
+    except (KeyboardInterrupt, SystemExit):
+        raise
+    except SandboxError as exc:
+        result = SubmissionResult(job.submission, job.notebook, job.path, error=str(exc))
+    except BaseException as exc:  # noqa: BLE001  the batch goes on; the row says what broke
+        text = "ran out of memory" if isinstance(exc, MemoryError) else f"{type(exc).__name__}"
+        result = SubmissionResult(
+            job.submission,
+            job.notebook,
+            job.path,
+            error=f"grader error: {text}: {str(exc)[:300]}",
+        )
+    result.warnings = list(job.warnings) + list(result.warnings)
+    result.seconds = time.monotonic() - started
+    return result
+
+
+def _grade(job: Job, settings: Settings, deadline: float, run_suite: Callable) -> SubmissionResult:
+    def dead(why: str) -> SubmissionResult:
+        if job.notebook is None:
+            return SubmissionResult(job.submission, None, job.path, error=why)
+        result = run_suite(
+            job.notebook, DeadSubmission(why), suites_dir=settings.suites_dir, name=job.submission
+        )
+        result.error, result.path = why, job.path
+        return result
+
+    if job.error is not None:
+        return dead(job.error)
+    known = list(find_suites(settings.suites_dir))
+    try:
+        loaded = nb.load(job.path, known)
+    except nb.NotebookError as exc:
+        return dead(str(exc))
+    notebook = job.notebook or loaded.notebook
+    if notebook is None:
+        return SubmissionResult(
+            job.submission,
+            None,
+            job.path,
+            error=f"{Path(job.path).name}: no question suite for it",
+        )
+    submission = SandboxSubmission(
+        loaded.cells,
+        limits=settings.limits,
+        hide=[job.path, *settings.hide],
+        sandbox=settings.sandbox,
+        deadline=deadline,
+    )
+    try:
+        result = run_suite(
+            notebook, submission, suites_dir=settings.suites_dir, name=job.submission
+        )
+    finally:
+        submission.close()
+    result.path = job.path
+    result.warnings = loaded.warnings + result.warnings
+    if not loaded.cells:
+        result.warnings.insert(0, "the notebook has no code cells to grade")
+    if submission.sandbox_error:
+        result.error = submission.sandbox_error
+    return result
 
 
 def grade_one(
@@ -136,140 +319,252 @@ def grade_one(
     suites_dir: str | None = None,
     hide: Sequence[str] = (),
     sandbox: str | None = None,
+    budget: float = DEFAULT_BUDGET,
 ) -> SubmissionResult:
-    """Grade one notebook file; never raises for a bad file (the result says why)."""
-    from grader.plugin import run_suite
-
+    """Grade one notebook file in this process; never raises for a bad file (the result says)."""
     path = Path(path)
-    limits = limits or Limits(timeout=timeout or DEFAULT_TIMEOUT)
-    known = list(find_suites(suites_dir))
-    started = time.monotonic()
-    try:
-        loaded = nb.load(path, known)
-    except nb.NotebookError as exc:
-        if notebook is None:
-            return SubmissionResult(name or path.stem, None, str(path), error=str(exc))
-        result = run_suite(notebook, DeadSubmission(str(exc)), suites_dir=suites_dir, name=name)
-        result.error, result.path = str(exc), str(path)
-        return result
-    notebook = notebook or loaded.notebook
-    if notebook is None:
-        return SubmissionResult(
-            name or path.stem, None, str(path), error=f"{path.name}: no question suite for it"
-        )
-    submission = SandboxSubmission(
-        loaded.cells, limits=limits, hide=[str(path), *hide], sandbox=sandbox
+    settings = Settings(
+        limits=limits or Limits(timeout=timeout or DEFAULT_TIMEOUT),
+        budget=budget,
+        hide=tuple(hide),
+        sandbox=sandbox,
+        suites_dir=suites_dir,
     )
-    try:
-        result = run_suite(notebook, submission, suites_dir=suites_dir, name=name or path.stem)
-    finally:
-        submission.close()
-    result.path = str(path)
-    result.warnings = loaded.warnings + result.warnings
-    if not loaded.cells:
-        result.warnings.insert(0, "the notebook has no code cells to grade")
-    if submission.sandbox_error:
-        result.error = submission.sandbox_error
-    result.seconds = time.monotonic() - started
-    return result
+    return grade_job(Job(str(path), name or path.stem, notebook), settings)
 
 
-def _grade_job(job: Job, options: dict[str, Any]) -> SubmissionResult:
-    """What a worker does with one job; a failure of the grader itself becomes an error row."""
-    from grader.plugin import run_suite
-
-    try:
-        if job.error is not None:
-            if job.notebook is None:
-                return SubmissionResult(job.submission, None, job.path, error=job.error)
-            result = run_suite(
-                job.notebook,
-                DeadSubmission(job.error),
-                suites_dir=options.get("suites_dir"),
-                name=job.submission,
-            )
-            result.error, result.path = job.error, job.path
-            return result
-        return grade_one(job.path, notebook=job.notebook, name=job.submission, **options)
-    except (KeyboardInterrupt, SystemExit):
-        raise
-    except SandboxError as exc:
-        return SubmissionResult(job.submission, job.notebook, job.path, error=str(exc))
-    except Exception as exc:  # the batch goes on; the row says what broke
-        return SubmissionResult(
-            job.submission,
-            job.notebook,
-            job.path,
-            error=f"grader error: {type(exc).__name__}: {exc}",
-        )
+# -- the pool ----------------------------------------------------------------
 
 
-def _worker_init(suites_env: str | None) -> None:
+def _worker_main(connection: Any, suites_env: str | None) -> None:
+    """A worker: grade the jobs it is sent, one at a time, until told to stop."""
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # the parent handles Ctrl-C
     if suites_env is not None:
         os.environ["GRADER_SUITES"] = suites_env
+    try:
+        resource.setrlimit(resource.RLIMIT_AS, (WORKER_MEMORY, WORKER_MEMORY))
+    except (ValueError, OSError):
+        pass
+    while True:
+        try:
+            message = connection.recv()
+        except EOFError:
+            return
+        if message is None:
+            return
+        job, settings = message
+        connection.send(grade_job(job, settings))
+
+
+class _Worker:
+    def __init__(self, context: Any) -> None:
+        parent, child = context.Pipe()
+        self.process = context.Process(
+            target=_worker_main, args=(child, os.environ.get("GRADER_SUITES")), daemon=True
+        )
+        self.process.start()
+        child.close()
+        self.connection = parent
+        self.index: int | None = None
+        self.deadline = 0.0
+
+    def give(self, index: int, job: Job, settings: Settings) -> None:
+        self.index, self.deadline = index, time.monotonic() + settings.budget + settings.grace
+        self.connection.send((job, settings))
+
+    def stop(self, *, kill: bool = False) -> None:
+        if not kill:
+            try:
+                self.connection.send(None)
+            except OSError:
+                kill = True
+        if kill:
+            self.process.kill()
+        self.process.join(timeout=10)
+        if self.process.is_alive():
+            self.process.kill()
+            self.process.join(timeout=10)
+        self.connection.close()
+
+
+def _error_row(job: Job, why: str) -> SubmissionResult:
+    return SubmissionResult(
+        job.submission, job.notebook, job.path, warnings=list(job.warnings), error=why
+    )
 
 
 def grade_all(
-    jobs: Sequence[Job], *, jobs_count: int = 1, progress: bool = True, **options: Any
+    jobs: Sequence[Job],
+    settings: Settings | None = None,
+    *,
+    jobs_count: int = 1,
+    progress: bool = True,
+    on_result: Callable[[int, SubmissionResult], None] | None = None,
+    **options: Any,
 ) -> list[SubmissionResult]:
-    """Grade the jobs with ``jobs_count`` long-lived workers; results in job order."""
+    """Grade the jobs with ``jobs_count`` worker processes; results in job order.
+
+    Every job runs in a worker, never in this process, so that a notebook that
+    outlives its budget (plus :data:`KILL_GRACE`) can be stopped by killing its
+    worker; its row says so and a fresh worker takes the next job.
+    ``on_result(index, result)`` is called as each job finishes.
+    (``**options`` are :class:`Settings` fields, for callers that predate it.)
+    """
+    import multiprocessing
+    from multiprocessing.connection import wait
+
     from tqdm import tqdm
 
-    bar = tqdm(total=len(jobs), unit="nb", desc="grading", disable=not progress, file=sys.stderr)
+    if settings is None:
+        settings = Settings(**{k: tuple(v) if k == "hide" else v for k, v in options.items()})
     results: list[SubmissionResult | None] = [None] * len(jobs)
-    try:
-        if jobs_count <= 1 or len(jobs) <= 1:
-            for i, job in enumerate(jobs):
-                results[i] = _grade_job(job, options)
-                bar.update()
-        else:
-            import multiprocessing
+    bar = tqdm(total=len(jobs), unit="nb", desc="grading", disable=not progress, file=sys.stderr)
 
-            context = multiprocessing.get_context("spawn")
-            with ProcessPoolExecutor(
-                max_workers=min(jobs_count, len(jobs)),
-                mp_context=context,
-                initializer=_worker_init,
-                initargs=(os.environ.get("GRADER_SUITES"),),
-            ) as pool:
-                futures = {pool.submit(_grade_job, job, options): i for i, job in enumerate(jobs)}
-                for future in as_completed(futures):
-                    i = futures[future]
+    def finish(index: int, result: SubmissionResult) -> None:
+        results[index] = result
+        bar.update()
+        if on_result is not None:
+            on_result(index, result)
+
+    context = multiprocessing.get_context("spawn")
+    pending = list(range(len(jobs)))[::-1]
+    workers: list[_Worker] = []
+    try:
+        workers = [_Worker(context) for _ in range(min(jobs_count, len(jobs)))]
+        while pending or any(w.index is not None for w in workers):
+            for worker in workers:
+                if worker.index is None and pending:
+                    index = pending.pop()
+                    worker.give(index, jobs[index], settings)
+            busy = [w for w in workers if w.index is not None]
+            nearest = min(w.deadline for w in busy)
+            ready = wait(
+                [w.connection for w in busy] + [w.process.sentinel for w in busy],
+                timeout=max(0.0, nearest - time.monotonic()),
+            )
+            for slot, worker in enumerate(workers):
+                if worker.index is None:
+                    continue
+                index, job = worker.index, jobs[worker.index]
+                result = None
+                if worker.connection in ready or worker.process.sentinel in ready:
                     try:
-                        results[i] = future.result()
-                    except Exception as exc:  # a worker died: that row, not the batch
-                        job = jobs[i]
-                        results[i] = SubmissionResult(
-                            job.submission,
-                            job.notebook,
-                            job.path,
-                            error=f"grader error: {type(exc).__name__}: {exc}",
+                        result = worker.connection.recv() if worker.connection.poll() else None
+                        broken = result is None and not worker.process.is_alive()
+                    except (EOFError, OSError):
+                        broken = True
+                    if broken:
+                        worker.stop(kill=True)
+                        result = _error_row(
+                            job,
+                            "grader error: the grader's worker died while grading this notebook "
+                            f"(exit code {worker.process.exitcode})",
                         )
-                    bar.update()
+                        workers[slot] = worker = _Worker(context)
+                elif time.monotonic() >= worker.deadline:
+                    result = _error_row(
+                        job,
+                        "grading took longer than the notebook's budget of "
+                        f"{settings.budget:g} s (in the grader itself: reading the notebook or "
+                        "judging its answers); not graded",
+                    )
+                    worker.stop(kill=True)
+                    workers[slot] = worker = _Worker(context)
+                if result is not None:
+                    worker.index = None
+                    finish(index, result)
     finally:
+        for worker in workers:
+            worker.stop(kill=worker.index is not None)
         bar.close()
     return [r for r in results if r is not None]
+
+
+# -- reports -----------------------------------------------------------------
+
+
+def _replace_file(path: Path, text: str) -> None:
+    """Write ``text`` to ``path`` through a temporary file: readers see old or new, never half."""
+    temporary = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    temporary.write_text(text, encoding="utf-8")
+    os.replace(temporary, path)
+
+
+class Reports:
+    """Writes ``grades.csv`` after every result and each learner's pages once they are done."""
+
+    def __init__(self, out: Path, jobs: Sequence[Job], *, hidden: str = "show") -> None:
+        self.out, self.hidden = out, hidden
+        self.jobs = list(jobs)
+        self.left: dict[str, int] = defaultdict(int)
+        for job in self.jobs:
+            self.left[job.submission] += 1
+        self.done: dict[int, SubmissionResult] = {}
+        self.names = {job.submission: job.report or safe_name(job.submission) for job in jobs}
+
+    def add(self, index: int, result: SubmissionResult) -> None:
+        self.done[index] = result
+        self.write_csv()
+        learner = self.jobs[index].submission
+        self.left[learner] -= 1
+        if self.left[learner] == 0:
+            self.write_learner(learner)
+
+    def finished(self) -> list[SubmissionResult]:
+        return [self.done[i] for i in sorted(self.done)]
+
+    def write_csv(self) -> None:
+        from grader.report import csv as csv_report
+
+        _replace_file(self.out / "grades.csv", csv_report.text(self.finished()))
+
+    def write_learner(self, learner: str) -> None:
+        from grader.report import html as html_report
+        from grader.report import json as json_report
+
+        theirs = [r for i, r in sorted(self.done.items()) if self.jobs[i].submission == learner]
+        stem = self.names[learner]
+        json_report.write(learner, theirs, self.out / f"{stem}.json")
+        _replace_file(
+            self.out / f"{stem}.html", html_report.page(learner, theirs, hidden=self.hidden)
+        )
 
 
 def write_reports(
     results: Sequence[SubmissionResult], out: str | os.PathLike[str], *, hidden: str = "show"
 ) -> None:
     """``grades.csv`` plus a JSON (everything) and an HTML page (``hidden`` cases) per learner."""
-    from grader.report import csv as csv_report
-    from grader.report import html as html_report
-    from grader.report import json as json_report
-
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    csv_report.write(results, out / "grades.csv")
-    by_learner: dict[str, list[SubmissionResult]] = defaultdict(list)
-    for result in results:
-        by_learner[result.submission].append(result)
-    for name, theirs in by_learner.items():
-        json_report.write(name, theirs, out / f"{name}.json")
-        (out / f"{name}.html").write_text(
-            html_report.page(name, theirs, hidden=hidden), encoding="utf-8"
+    jobs = [Job(r.path or "", r.submission, r.notebook) for r in results]
+    names = intake.output_names(j.submission for j in jobs)
+    for job in jobs:
+        job.report = names[job.submission]
+    reports = Reports(out, jobs, hidden=hidden)
+    for index, result in enumerate(results):
+        reports.add(index, result)
+
+
+def check_out(out: Path, submissions: Sequence[str | os.PathLike[str]], *, force: bool) -> None:
+    """Refuse an output folder that is a file, inside a submission, or holds a gradebook."""
+    if out.exists() and not out.is_dir():
+        raise InputError(f"--out {out}: is a file, not a folder")
+    real = os.path.realpath(out)
+    for given in submissions:
+        folder = os.path.realpath(given)
+        if os.path.isdir(folder) and (real == folder or real.startswith(folder + os.sep)):
+            raise InputError(f"--out {out}: lies inside the submissions {given}; choose another")
+    if (out / "grades.csv").exists() and not force:
+        raise InputError(
+            f"--out {out}: already holds a gradebook (grades.csv); pass --force to replace it"
         )
+    parent = Path(real).parent
+    while not parent.exists():
+        parent = parent.parent
+    if not os.access(parent if not out.exists() else out, os.W_OK):
+        raise InputError(f"--out {out}: cannot be written")
 
 
 def main(
@@ -282,15 +577,18 @@ def main(
     progress: bool = True,
     limits: Limits | None = None,
     hidden: str = "show",
+    budget: float = DEFAULT_BUDGET,
+    force: bool = False,
+    sandbox: str | None = None,
 ) -> list[SubmissionResult]:
     """Grade notebooks and folders of notebooks into ``out``; returns the results.
 
     Parameters
     ----------
     submissions : sequence of path
-        Notebooks and folders (searched recursively for ``*.ipynb``).
+        The class's folder (one folder, or one notebook, per learner), or notebooks.
     out : path
-        Where ``grades.csv``, ``<submission>.json`` and ``<submission>.html`` go.
+        Where ``grades.csv``, ``<learner>.json`` and ``<learner>.html`` go.
     jobs : int
         Worker processes; the results do not depend on it.
     timeout : float
@@ -298,28 +596,43 @@ def main(
     hidden : {"show", "summary"}
         How the HTML feedback shows hidden cases: in full, or as pass/fail only
         (the JSON always has every case in full, for the instructor).
+    budget : float
+        Seconds one notebook may take in all: reading, cells, calls and judging.
+    force : bool
+        Replace a gradebook already in ``out``.
+
+    Raises
+    ------
+    ValueError
+        For a bad option; :class:`InputError` (a ``ValueError``) for a path that
+        cannot be graded, before anything is graded.
     """
-    if jobs < 1:
+    if isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1:
         raise ValueError(f"jobs must be >= 1; got {jobs}")
     if not timeout > 0:
         raise ValueError(f"timeout must be > 0; got {timeout}")
+    if not budget > 0:
+        raise ValueError(f"budget must be > 0; got {budget}")
     from grader.report.html import HIDDEN_CASES
 
     if hidden not in HIDDEN_CASES:
         raise ValueError(f"hidden must be one of {', '.join(HIDDEN_CASES)}; got {hidden!r}")
     out = Path(out)
+    check_out(out, submissions, force=force)
+    batch = plan(submissions, suites_dir)
     hide = [os.path.realpath(out), *(os.path.realpath(s) for s in submissions)]
     solutions = Path(__file__).resolve().parent.parent / "solutions"
     if solutions.is_dir():
         hide.append(str(solutions))
-    limits = limits or Limits(timeout=timeout)
-    options = {
-        "limits": limits,
-        "suites_dir": suites_dir,
-        "hide": hide,
-        "sandbox": method(),
-    }
-    batch = plan(submissions, suites_dir)
-    results = grade_all(batch, jobs_count=jobs, progress=progress, **options)
-    write_reports(results, out, hidden=hidden)
-    return results
+    settings = Settings(
+        limits=limits or Limits(timeout=timeout),
+        budget=budget,
+        hide=tuple(hide),
+        sandbox=method(sandbox),
+        suites_dir=suites_dir,
+    )
+    out.mkdir(parents=True, exist_ok=True)
+    reports = Reports(out, batch, hidden=hidden)
+    reports.write_csv()
+    grade_all(batch, settings, jobs_count=jobs, progress=progress, on_result=reports.add)
+    return reports.finished()

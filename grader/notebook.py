@@ -8,6 +8,15 @@ the rest of the cell still runs; each such line is reported as a warning.
 Cell magics whose body is Python (``%%time``, ``%%timeit``, ``%%capture``)
 keep their body; any other cell magic (``%%bash``, ``%%writefile``, ...)
 skips its cell, with a warning.
+
+Sizes are bounded before anything is parsed, so that one notebook costs the
+grader a bounded time: the file (:data:`grader.intake.MAX_NOTEBOOK_BYTES`),
+the nesting of its JSON, the number of code cells (:data:`MAX_CODE_CELLS`),
+each cell's source (:data:`MAX_CELL_CHARS`), all code (:data:`MAX_CODE_CHARS`)
+and the lines of IPython syntax turned into Python per cell (:data:`MAX_IPYTHON_LINES` in at most
+:data:`MAX_IPYTHON_CELL_CHARS`: IPython's transformer re-reads the whole cell
+once per such line, up to 500 times). A cell with no line that looks like
+IPython syntax is sent as it is, without the transformer.
 """
 
 from __future__ import annotations
@@ -21,6 +30,13 @@ from typing import Any
 SKIP_TAGS = ("demo", "check")
 PYTHON_CELL_MAGICS = ("time", "timeit", "capture", "prun")
 _COPY_SUFFIX = r"(?:-Copy\d*| ?\(\d+\))?"
+MAX_CODE_CELLS = 1000
+MAX_CELL_CHARS = 100_000
+MAX_IPYTHON_LINES = 20
+MAX_IPYTHON_CELL_CHARS = 10_000
+MAX_CODE_CHARS = 2_000_000
+# A line IPython might rewrite: a magic, a shell escape, help, or an assignment of either.
+_IPYTHON_LINE = re.compile(r"^\s*(?:[%!?]|[\w.,\s\[\]()*]+=\s*[%!]|[\w.]+\?\??\s*$)")
 
 
 class NotebookError(ValueError):
@@ -44,6 +60,10 @@ class Notebook:
     from_file_name: bool = False
 
 
+def _too_deep(path: Path) -> str:
+    return f"{path.name} is not a notebook the grader reads (its JSON is nested too deeply)"
+
+
 def read(path: str | Path) -> dict[str, Any]:
     """The notebook at ``path`` as a v4 notebook dict; :class:`NotebookError` otherwise.
 
@@ -51,13 +71,19 @@ def read(path: str | Path) -> dict[str, Any]:
     schema machinery) costs about a second per process, more than grading a
     notebook. Older versions are converted with ``nbformat``.
     """
+    from grader.intake import read_bytes
+
     path = Path(path)
     try:
-        text = path.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
+        text = read_bytes(path).decode("utf-8")
+    except OSError as exc:
+        raise NotebookError(f"{path.name} cannot be read: {exc.strerror or exc}") from None
+    except (ValueError, UnicodeDecodeError) as exc:
         raise NotebookError(f"{path.name} cannot be read: {exc}") from None
     try:
         node = json.loads(text)
+    except RecursionError:
+        raise NotebookError(_too_deep(path)) from None
     except ValueError as exc:
         raise NotebookError(f"{path.name} is not a Jupyter notebook (not JSON: {exc})") from None
     if not isinstance(node, dict):
@@ -70,6 +96,8 @@ def read(path: str | Path) -> dict[str, Any]:
 
         try:
             return dict(nbformat.reads(text, as_version=4))
+        except RecursionError:
+            raise NotebookError(_too_deep(path)) from None
         except Exception as exc:  # nbformat raises several unrelated types for broken files
             raise NotebookError(f"{path.name} is not a Jupyter notebook ({exc})") from None
     raise NotebookError(f"{path.name} is not a Jupyter notebook (no nbformat 4 cells)")
@@ -88,9 +116,8 @@ def identify(
     for name in known:
         if re.fullmatch(re.escape(name) + _COPY_SUFFIX, stem):
             return name, True
-    meta = (
-        node.get("metadata", {}).get("grader", {}) if isinstance(node.get("metadata"), dict) else {}
-    )
+    metadata = node.get("metadata") if isinstance(node, dict) else None
+    meta = metadata.get("grader", {}) if isinstance(metadata, dict) else {}
     if isinstance(meta, dict) and meta.get("notebook") in known:
         return meta["notebook"], False
     inside = [name for name in known if name in stem]
@@ -118,6 +145,17 @@ def _transform(number: int, source: str, warnings: list[str]) -> str | None:
         else:
             warnings.append(f"cell {number}: cell magic %%{magic} is not Python; cell skipped")
             return None
+    candidates = [line for line in source.splitlines() if _IPYTHON_LINE.search(line)]
+    if not candidates:
+        return source
+    if len(candidates) > MAX_IPYTHON_LINES or len(source) > MAX_IPYTHON_CELL_CHARS:
+        warnings.append(
+            f"cell {number}: {len(candidates)} line(s) of IPython syntax (magics, ! or ?) in "
+            f"{len(source):,} characters; the grader turns at most {MAX_IPYTHON_LINES} such "
+            f"lines of a cell of at most {MAX_IPYTHON_CELL_CHARS:,} characters into Python; "
+            "cell skipped"
+        )
+        return None
     manager = TransformerManager()
     try:
         code = manager.transform_cell(source)
@@ -126,7 +164,7 @@ def _transform(number: int, source: str, warnings: list[str]) -> str | None:
     if code.rstrip("\n") == source.rstrip("\n"):
         return source
     if "get_ipython()" in code:
-        for line in source.splitlines():
+        for line in candidates:
             stripped = line.strip()
             try:
                 changed = manager.transform_cell(stripped + "\n") != stripped + "\n"
@@ -143,7 +181,16 @@ def code_cells(node: Any) -> tuple[list[Cell], list[str]]:
     """The code cells to send to the child, in order, and warnings about them."""
     cells: list[Cell] = []
     warnings: list[str] = []
-    for number, cell in enumerate(node.get("cells", []), start=1):
+    listed = node.get("cells", [])
+    if sum(1 for c in listed if isinstance(c, dict) and c.get("cell_type") == "code") > (
+        MAX_CODE_CELLS
+    ):
+        raise NotebookError(
+            f"the notebook has more than {MAX_CODE_CELLS} code cells; the grader reads at most "
+            f"{MAX_CODE_CELLS}"
+        )
+    total = 0
+    for number, cell in enumerate(listed, start=1):
         if not isinstance(cell, dict) or cell.get("cell_type") != "code":
             continue
         if any(tag in SKIP_TAGS for tag in _tags(cell)):
@@ -152,6 +199,18 @@ def code_cells(node: Any) -> tuple[list[Cell], list[str]]:
         if isinstance(source, list):
             source = "".join(s for s in source if isinstance(s, str))
         if not isinstance(source, str) or not source.strip():
+            continue
+        total += len(source)
+        if total > MAX_CODE_CHARS:
+            raise NotebookError(
+                f"the notebook has more than {MAX_CODE_CHARS:,} characters of code; "
+                "the grader reads at most that"
+            )
+        if len(source) > MAX_CELL_CHARS:
+            warnings.append(
+                f"cell {number}: {len(source):,} characters; cells over {MAX_CELL_CHARS:,} "
+                "are not run by the grader; cell skipped"
+            )
             continue
         code = _transform(number, source, warnings)
         if code is not None and code.strip():

@@ -8,10 +8,13 @@ in-process against one submission and turns the outcomes into a
 
 from __future__ import annotations
 
+import atexit
 import contextlib
+import functools
 import io
 import os
 import re
+import shutil
 import sys
 import tempfile
 from collections.abc import Iterable
@@ -282,13 +285,18 @@ _UNUSED_PLUGINS = (
 )
 
 
+@functools.cache
 def _ini_file() -> str:
-    """An empty pytest config of our own, so the project's addopts never apply to suites."""
-    path = Path(tempfile.gettempdir()) / f"grader-pytest-{os.getuid()}.ini"
-    if not path.exists() or path.read_text() != _INI:
-        tmp = path.with_suffix(f".{os.getpid()}.tmp")
-        tmp.write_text(_INI)
-        tmp.replace(path)
+    """An empty pytest config of our own, so the project's addopts never apply to suites.
+
+    It lives in a private directory made by :func:`tempfile.mkdtemp` (mode 0700,
+    a fresh name) for this process alone: a predictable path in a shared
+    ``/tmp`` could be planted by another user with options that import their code.
+    """
+    folder = tempfile.mkdtemp(prefix="grader-pytest-")
+    atexit.register(shutil.rmtree, folder, ignore_errors=True)
+    path = Path(folder) / "pytest.ini"
+    path.write_text(_INI)
     return str(path)
 
 

@@ -24,6 +24,7 @@ from typing import Any
 import numpy as np
 
 MAX_DEPTH = 64
+MAX_CONTAINERS = 1_000_000
 _KINDS = "biuf"
 
 
@@ -148,7 +149,18 @@ def dumps(message: Any) -> str:
 
 
 def loads(line: str | bytes) -> Any:
-    """Parse one JSON line into encoded data; malformed lines raise :class:`WireError`."""
+    """Parse one JSON line into encoded data; malformed lines raise :class:`WireError`.
+
+    A line of more than :data:`MAX_CONTAINERS` lists and objects is refused before
+    it is parsed: a few MiB of ``[[],[],…]`` would otherwise cost gigabytes.
+    """
+    opening = (b"[", b"{") if isinstance(line, bytes) else ("[", "{")
+    containers = line.count(opening[0]) + line.count(opening[1])
+    if containers > MAX_CONTAINERS:
+        raise WireError(
+            f"a value of more than {MAX_CONTAINERS:,} lists, tuples and dicts "
+            f"({containers:,}); send arrays as numpy arrays"
+        )
     try:
         return json.loads(line)
     except (ValueError, RecursionError) as exc:

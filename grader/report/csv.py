@@ -2,12 +2,19 @@
 
 Columns: ``submission``, ``total``, ``max``, then one column per question (named
 after its function, in notebook order then suite order; empty where the
-row's notebook has no such question), then ``notebook`` and ``error``.
+row's notebook has no such question), then ``notebook``, ``error`` and
+``sandbox``: the wall the learner's code ran behind and what held
+(``fallback (uid, no_new_privs, landlock v7, seccomp, ..., rlimits)``).
+
+Names and messages come from learners, so no text cell can become a formula
+in a spreadsheet: a cell that starts with ``=``, ``+``, ``-``, ``@``, a tab or a
+carriage return (OWASP's CSV-injection list) is written with a leading ``'``.
 """
 
 from __future__ import annotations
 
 import csv
+import io
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -24,25 +31,46 @@ def question_columns(results: Sequence[SubmissionResult]) -> list[str]:
     return list(columns)
 
 
+_FORMULA_START = ("=", "+", "-", "@", "\t", "\r")
+
+
+def text_cell(value: str) -> str:
+    """A text cell no spreadsheet evaluates.
+
+    Examples
+    --------
+    >>> text_cell("=HYPERLINK(1)"), text_cell("alice"), text_cell("-1")
+    ("'=HYPERLINK(1)", 'alice', "'-1")
+    """
+    return "'" + value if value.startswith(_FORMULA_START) else value
+
+
 def rows(results: Sequence[SubmissionResult]) -> list[list[str]]:
     """The table as text cells, header first."""
     columns = question_columns(results)
-    table = [["submission", "total", "max", *columns, "notebook", "error"]]
+    table = [["submission", "total", "max", *columns, "notebook", "error", "sandbox"]]
     for result in results:
         scores = {q.question: number(q.score) for q in result.questions}
         table.append(
             [
-                result.submission,
+                text_cell(result.submission),
                 number(result.total),
                 number(result.max) if result.questions else "",
                 *(scores.get(c, "") for c in columns),
-                result.notebook or "",
-                result.error or "",
+                text_cell(result.notebook or ""),
+                text_cell(result.error or ""),
+                result.isolation,
             ]
         )
     return table
 
 
+def text(results: Sequence[SubmissionResult]) -> str:
+    """The whole file's content."""
+    buffer = io.StringIO()
+    csv.writer(buffer, lineterminator="\n").writerows(rows(results))
+    return buffer.getvalue()
+
+
 def write(results: Sequence[SubmissionResult], path: str | Path) -> None:
-    with open(path, "w", newline="", encoding="utf-8") as file:
-        csv.writer(file, lineterminator="\n").writerows(rows(results))
+    Path(path).write_text(text(results), encoding="utf-8", newline="")

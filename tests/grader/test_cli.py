@@ -33,7 +33,7 @@ def test_the_console_script_runs():
     "args, message",
     [
         (["grade", "x", "--out", "o", "--jobs", "0"], "--jobs must be >= 1; got 0"),
-        (["grade", "x", "--out", "o", "--timeout", "0"], "--timeout must be > 0; got 0.0"),
+        (["grade", "x", "--out", "o", "--timeout", "0"], "--timeout must be a number > 0; got 0.0"),
     ],
 )
 def test_bad_options_are_usage_errors(args, message, capsys):

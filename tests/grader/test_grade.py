@@ -39,12 +39,17 @@ def test_a_notebook_of_no_known_suite_is_an_error_row(tmp_path):
     assert "cannot tell which notebook this is" in error
 
 
-def test_two_files_with_the_same_name_are_an_error_each(tmp_path):
+def test_two_learners_of_the_same_name_are_an_error_each(tmp_path):
     write(tmp_path / "a" / "alice" / "90_toy.ipynb")
     write(tmp_path / "b" / "alice" / "90_toy.ipynb")
-    rows = _plan(tmp_path)
+    rows = _plan(tmp_path / "a", tmp_path / "b")
     assert [r[:2] for r in rows] == [("alice", "90_toy"), ("alice", "90_toy")]
-    assert all("2 files would be graded as alice / 90_toy" in r[2] for r in rows)
+    assert all("2 different submissions are all named alice" in r[2] for r in rows)
+
+
+def test_the_learner_is_the_top_level_folder(tmp_path):
+    write(tmp_path / "alice" / "deep" / "er" / "90_toy.ipynb")
+    assert _plan(tmp_path) == [("alice", "90_toy", None)]
 
 
 def test_the_same_file_named_twice_is_graded_once(tmp_path):
@@ -61,10 +66,11 @@ def test_checkpoints_and_hidden_folders_are_skipped(tmp_path):
 
 @pytest.mark.parametrize(
     "raw, safe",
-    [("alice", "alice"), ("Ann Lee", "Ann_Lee"), ("..", "_.."), ("a/b", "a_b"), ("", "_")],
+    [("alice", "alice"), ("Ann Lee", "Ann_Lee-"), ("..", "_..-"), ("a/b", "a_b-"), ("", "_-")],
 )
 def test_names_are_made_safe_for_files(raw, safe):
-    assert safe_name(raw) == safe
+    assert safe_name(raw).startswith(safe)
+    assert safe_name(raw) == safe if safe == raw else len(safe_name(raw)) == len(safe) + 8
 
 
 @pytest.fixture(scope="module")
@@ -96,11 +102,13 @@ def test_grades_csv_has_one_row_per_learner_and_notebook(graded):
         "triple",
         "notebook",
         "error",
+        "sandbox",
     ]
-    assert rows[1] == ["alice", "6", "6", "1", "2", "2", "1", "", "90_toy", ""]
-    assert rows[2] == ["alice", "1", "1", "", "", "", "", "1", "91_extra", ""]
-    assert rows[3] == ["bob", "5", "6", "1", "2", "2", "0", "", "90_toy", ""]
-    assert rows[4][:3] == ["zed", "0", "6"] and "not a Jupyter notebook" in rows[4][-1]
+    assert rows[1][:-1] == ["alice", "6", "6", "1", "2", "2", "1", "", "90_toy", ""]
+    assert rows[2][:-1] == ["alice", "1", "1", "", "", "", "", "1", "91_extra", ""]
+    assert rows[3][:-1] == ["bob", "5", "6", "1", "2", "2", "0", "", "90_toy", ""]
+    assert all(row[-1] for row in rows[1:4])
+    assert rows[4][:3] == ["zed", "0", "6"] and "not a Jupyter notebook" in rows[4][-2]
 
 
 def test_each_learner_gets_one_json_with_every_case(graded):
@@ -147,9 +155,9 @@ def test_a_failure_of_the_grader_itself_is_an_error_row(monkeypatch, tmp_path):
     def broken(*args, **kwargs):
         raise RuntimeError("disk on fire")
 
-    monkeypatch.setattr(grade, "grade_one", broken)
+    monkeypatch.setattr(grade.nb, "load", broken)
     job = grade.Job(str(tmp_path / "90_toy.ipynb"), "alice", "90_toy")
-    result = grade._grade_job(job, {"suites_dir": str(SUITES)})
+    result = grade.grade_job(job, grade.Settings(suites_dir=str(SUITES)))
     assert result.error == "grader error: RuntimeError: disk on fire"
 
 
@@ -160,9 +168,11 @@ def test_main_checks_its_arguments(tmp_path):
         main([tmp_path], tmp_path / "out", timeout=-1)
 
 
-def test_an_empty_batch_writes_an_empty_gradebook(tmp_path):
-    assert main([tmp_path], tmp_path / "out", suites_dir=str(SUITES), progress=False) == []
-    assert (tmp_path / "out" / "grades.csv").read_text() == "submission,total,max,notebook,error\n"
+def test_a_folder_with_no_notebooks_is_refused_before_anything_is_written(tmp_path):
+    (tmp_path / "subs").mkdir()
+    with pytest.raises(grade.InputError, match="subs: no notebooks"):
+        main([tmp_path / "subs"], tmp_path / "out", suites_dir=str(SUITES), progress=False)
+    assert not (tmp_path / "out").exists()
 
 
 def test_what_a_failing_function_printed_is_in_the_feedback(tmp_path):

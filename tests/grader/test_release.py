@@ -105,7 +105,7 @@ def test_release_clears_outputs_and_metadata_and_keeps_markdown(tmp_path):
     assert code.outputs == [] and code.execution_count is None
     assert dict(code.metadata) == {"tags": ["graded"]}
     assert "c, s = " not in code.source and "NotImplementedError" in code.source
-    assert set(node.metadata) == {"kernelspec", "language_info", "grader"}
+    assert set(node.metadata) == {"kernelspec", "language_info", "grader", "grader_release"}
     nbformat.validate(node)
 
 
@@ -158,3 +158,62 @@ def test_no_solution_marker_survives_in_a_released_code_cell(path):
     node = nbformat.reads(release_text(path), as_version=4)
     code = "".join(c.source for c in node.cells if c.cell_type == "code")
     assert "### BEGIN SOLUTION" not in code and "### END SOLUTION" not in code
+
+
+def _release_twice(tmp_path: Path) -> tuple[Path, Path]:
+    """Release once, then change the solution so that a second release has work to do."""
+    solution = _solution(tmp_path / "solutions" / "01_x.ipynb")
+    main(tmp_path / "solutions", tmp_path / "notebooks")
+    node = nbformat.read(str(solution), as_version=4)
+    node.cells[0].source = "# A new title"
+    nbformat.write(node, str(solution))
+    return solution, tmp_path / "notebooks" / "01_x.ipynb"
+
+
+def test_a_release_left_as_it_was_is_replaced_by_the_next(tmp_path):
+    _, target = _release_twice(tmp_path)
+    assert main(tmp_path / "solutions", tmp_path / "notebooks") == [target]
+    assert "# A new title" in target.read_text()
+
+
+def test_a_learner_notebook_edited_after_its_release_is_not_overwritten(tmp_path):
+    _, target = _release_twice(tmp_path)
+    node = nbformat.read(str(target), as_version=4)
+    node.cells[0].source = "# The instructor's hand-made fix"
+    nbformat.write(node, str(target))
+    with pytest.raises(ReleaseError, match=r"01_x.ipynb: it was changed after it was released"):
+        main(tmp_path / "solutions", tmp_path / "notebooks")
+    assert "hand-made fix" in target.read_text()
+    assert main(tmp_path / "solutions", tmp_path / "notebooks", force=True) == [target]
+    assert "# A new title" in target.read_text()
+
+
+@pytest.mark.parametrize("swap", [True, False], ids=["swapped", "same"])
+def test_releasing_into_the_solutions_is_refused_and_nothing_changes(tmp_path, swap):
+    solution = _solution(tmp_path / "solutions" / "01_x.ipynb")
+    main(tmp_path / "solutions", tmp_path / "notebooks")
+    before = solution.read_bytes()
+    source = tmp_path / ("notebooks" if swap else "solutions")
+    target = tmp_path / "solutions"
+    if swap:
+        with pytest.raises(ReleaseError, match=r"01_x.ipynb: it holds solution markers"):
+            main(source, target)
+    else:
+        with pytest.raises(ReleaseError, match="are the same folder or one is inside the other"):
+            main(source, target, force=True)
+    assert solution.read_bytes() == before
+
+
+def test_a_target_folder_inside_the_solutions_is_refused(tmp_path):
+    _solution(tmp_path / "solutions" / "01_x.ipynb")
+    with pytest.raises(ReleaseError, match="one is inside the other"):
+        main(tmp_path / "solutions", tmp_path / "solutions" / "released")
+
+
+def test_a_notebook_never_released_is_not_overwritten_without_force(tmp_path):
+    _solution(tmp_path / "solutions" / "01_x.ipynb")
+    (tmp_path / "notebooks").mkdir()
+    (tmp_path / "notebooks" / "01_x.ipynb").write_text("my own notes")
+    with pytest.raises(ReleaseError, match="01_x.ipynb: it is not a notebook that grader release"):
+        main(tmp_path / "solutions", tmp_path / "notebooks")
+    assert (tmp_path / "notebooks" / "01_x.ipynb").read_text() == "my own notes"
