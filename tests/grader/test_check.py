@@ -156,3 +156,42 @@ def test_a_matching_picture_is_shown_too():
     result = check("gradient", vars(ref), suites_dir=SUITES, display=False)
     assert result.passed == 1 and set(result.cases[0].images) == {"got"}
     assert result._repr_html_().count("<img") == 1
+
+
+@pytest.mark.slow
+def test_grader_check_shows_public_cases_only_without_the_secret(tmp_path, capsys, monkeypatch):
+    from grader.check import main
+    from tests.grader.helpers import TOY_CORRECT, write
+
+    monkeypatch.delenv("GRADER_SECRET", raising=False)
+    monkeypatch.delenv("GRADER_SECRET_FILE", raising=False)
+    path = write(tmp_path / "90_toy.ipynb", TOY_CORRECT.replace("2.0 * x", "3.0 * x"))
+    assert main(str(path), timeout=5, suites_dir=str(SUITES)) == 0
+    out = capsys.readouterr().out
+    assert "test_double[1.0] double(1.0)" in out and "test_double[-2.5]" in out
+    assert "test_double[3.0]" not in out and "1000000.0" not in out
+    assert "double: 0 of 1 point, 0 of 2 cases" in out
+    assert "(5 hidden cases not shown: they are graded with the instructor's secret)" in out
+
+
+@pytest.mark.slow
+def test_grader_check_with_the_secret_file_shows_every_case(tmp_path, capsys, monkeypatch):
+    import os
+
+    from grader.check import main
+    from tests.grader.helpers import TOY_CORRECT, write
+
+    monkeypatch.delenv("GRADER_SECRET", raising=False)
+    monkeypatch.delenv("GRADER_SECRET_FILE", raising=False)
+    secret = tmp_path / "secret"
+    secret.write_text("the instructor's\n")
+    path = write(tmp_path / "90_toy.ipynb", TOY_CORRECT)
+    try:
+        assert main(str(path), timeout=5, suites_dir=str(SUITES), secret_file=secret) == 0
+    finally:
+        os.environ.pop("GRADER_SECRET_FILE", None)
+    out = capsys.readouterr().out
+    assert "test_double[1000000.0]" in out and "hidden cases not shown" not in out
+    assert "90_toy: 6 / 6 points" in out
+    with pytest.raises(ValueError, match="secret file must be a readable text file"):
+        main(str(path), suites_dir=str(SUITES), secret_file=tmp_path / "absent")
