@@ -421,3 +421,11 @@ def test_jobs_still_carry_warnings_into_their_rows(tmp_path):
     job = Job(str(tmp_path / "x.ipynb"), "x", None, "x.ipynb: gone", ["note"])
     [result] = grade_all([job], Settings(suites_dir=str(SUITES)), progress=False)
     assert (result.error, result.warnings) == ("x.ipynb: gone", ["note"])
+
+
+def test_a_huge_image_answer_keeps_the_feedback_page_small(tmp_path):
+    source = TOY_CORRECT + "\ndef gradient(n):\n    return np.full((1000, 1000), 0.5)\n"
+    write(tmp_path / "subs" / "big" / "90_toy.ipynb", source)
+    [result] = _grade(tmp_path / "subs", tmp_path / "out")
+    assert result.question("gradient").score == 0
+    assert (tmp_path / "out" / "big.html").stat().st_size < 400_000
