@@ -408,7 +408,8 @@ def _check_lighting(lights: Light | Sequence[Light], material: Material) -> list
     """The ``lights`` and ``material`` arguments of :func:`shade`, checked; lights as a list."""
     if isinstance(lights, Light):
         lights = [lights]
-    if not isinstance(lights, Sequence):
+    # A str is a Sequence too, of one-letter strs: say what came, not its first letter.
+    if isinstance(lights, str | bytes) or not isinstance(lights, Sequence):
         raise ValueError(
             f"lights must be a Light or a sequence of Lights; got {type(lights).__name__}"
         )

@@ -709,7 +709,8 @@ def fill_triangle(
     area = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
     if area == 0:
         raise ValueError(
-            f"triangle must have non-zero area; got a={a.tolist()}, b={b.tolist()}, c={c.tolist()}"
+            f"a, b, c must be the corners of a triangle of non-zero area; "
+            f"got a={a.tolist()}, b={b.tolist()}, c={c.tolist()}"
         )
     pixels = _expand_spans(*_spans(np.stack([a, b, c]), width, height))
     weights = _barycentric_weights(a, b, c, pixels[:, 0].astype(np.float64), pixels[:, 1])

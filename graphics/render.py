@@ -777,8 +777,10 @@ def render(
     ValueError
         If a shape is wrong, an index is out of range, a face has zero area
         (it has no normal), ``shading`` is unknown, ``texture`` comes without
-        ``uv``, a size is not a positive integer, ``model`` is not affine or
-        ``view`` not invertible.
+        ``uv``, a size is not a positive integer, ``model`` is not affine,
+        ``view`` not invertible, or ``lights`` / ``material`` are of the wrong
+        kind (checked before anything is drawn, so also when nothing is
+        visible).
 
     Examples
     --------
@@ -806,6 +808,7 @@ def render(
     w = check_int(width, "width", low=1)
     h = check_int(height, "height", low=1)
     check_choice(shading, "shading", SHADINGS)
+    checked_lights = _check_lighting(lights, material)
     if texture is not None and uv is None:
         raise ValueError("uv must be given with texture, shape (V, 2); got None")
     tex = None
@@ -857,8 +860,7 @@ def render(
     # with its checks made once here rather than on every call.
     def lighting(points: np.ndarray, normals: np.ndarray) -> list[np.ndarray]:
         unit = _unit(normals, "normals")
-        checked = _check_lighting(lights, material)
-        return [_shade(points, unit, eye, checked, m) for m in parts]
+        return [_shade(points, unit, eye, checked_lights, m) for m in parts]
 
     if shading == "flat":
         # Light each visible face once, at its centroid.
@@ -871,7 +873,7 @@ def render(
         lit = [at_fragments(colours.T) for colours in at_vertices]
     else:
         table = _vertex_rows(np.concatenate([world, normals], axis=1), frags)
-        lit = _phong(table, frags, eye, lights, material, parts)
+        lit = _phong(table, frags, eye, checked_lights, parts)
 
     if tex is None:
         color = lit[0]
@@ -902,21 +904,19 @@ def _phong(
     table: np.ndarray,
     frags: _Fragments,
     eye: np.ndarray,
-    lights: Light | Sequence[Light],
-    material: Material,
+    lights: list[Light],
     parts: list[Material],
 ) -> list[np.ndarray]:
     """Per-pixel lighting, (3, K) for each of ``parts``, from positions and normals (6, V)."""
     count = len(frags.pixel)
     try:
-        checked = _check_lighting(lights, material)
         lit = [np.empty((3, count)) for _ in parts]
         for start in range(0, count, _CHUNK):
             rows = slice(start, start + _CHUNK)
             both = _blend_rows(table, frags.corners[:, rows], frags.weights[:, rows])
             unit = _unit(both[3:], "normals")
             for out, part in zip(lit, parts, strict=True):
-                out[:, rows] = _shade(both[:3], unit, eye, checked, part)
+                out[:, rows] = _shade(both[:3], unit, eye, lights, part)
         return lit
     except ValueError:
         pass
@@ -924,8 +924,7 @@ def _phong(
     # its order, and the index of the bad one among all.
     both = _blend_rows(table, frags.corners, frags.weights)
     unit = _unit(both[3:], "normals")
-    checked = _check_lighting(lights, material)
-    return [_shade(both[:3], unit, eye, checked, part) for part in parts]
+    return [_shade(both[:3], unit, eye, lights, part) for part in parts]
 
 
 def _blend(weights: np.ndarray, v0: Any, v1: Any, v2: Any) -> np.ndarray:

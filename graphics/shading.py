@@ -322,6 +322,8 @@ def interpolate(values: Any, bary: Any) -> np.ndarray:
     ============  ==========  ==========
     ``values``    ``bary``    result
     ============  ==========  ==========
+    (3,)          (3,)        ()         one scalar a vertex
+    (3,)          (N, 3)      (N,)       (intensities, depths)
     (3, C)        (3,)        (C,)
     (3, C)        (N, 3)      (N, C)     one triangle, N points
     (N, 3, C)     (N, 3)      (N, C)     point i in triangle i
@@ -330,17 +332,20 @@ def interpolate(values: Any, bary: Any) -> np.ndarray:
 
     Parameters
     ----------
-    values : array_like, shape (3, C) or (N, 3, C)
-        The C-component value (colour, normal, texture coordinates, ...) at
-        each of the three vertices, of one triangle or of N triangles.
+    values : array_like, shape (3,), (3, C) or (N, 3, C)
+        The value at each of the three vertices: one number (an intensity
+        or a depth, the classic Gouraud case) or C components (a colour, a
+        normal, texture coordinates, ...), of one triangle or of N
+        triangles. An array (3, 3) is always read as (3, C): scalar values
+        of N triangles are written (N, 3, 1).
     bary : array_like, shape (3,) or (N, 3)
         Barycentric weights; each triple must sum to 1 (within 1e-6).
         Weights outside [0, 1] extrapolate and are allowed.
 
     Returns
     -------
-    numpy.ndarray, shape (C,) or (N, C)
-        The interpolated values.
+    numpy.ndarray, shape (), (N,), (C,) or (N, C)
+        The interpolated values (a 0-d array for scalar values at one point).
 
     Raises
     ------
@@ -358,6 +363,13 @@ def interpolate(values: Any, bary: Any) -> np.ndarray:
     array([[1. , 0. , 0. ],
            [0.5, 0.5, 0. ]])
 
+    Gouraud with one intensity a vertex:
+
+    >>> interpolate([1.0, 2.0, 4.0], [0.5, 0.25, 0.25])
+    array(2.)
+    >>> interpolate([1.0, 2.0, 4.0], [[1, 0, 0], [0, 0.5, 0.5]])
+    array([1., 3.])
+
     Phong: halfway between two perpendicular unit normals the blend has
     length 0.707..., so renormalize before lighting.
 
@@ -365,7 +377,7 @@ def interpolate(values: Any, bary: Any) -> np.ndarray:
     >>> n, n / np.linalg.norm(n)
     (array([0.5, 0.5, 0. ]), array([0.70710678, 0.70710678, 0.        ]))
     """
-    vals = check_array(values, "values", [(3, "C"), ("N", 3, "C")])
+    vals = check_array(values, "values", [(3,), (3, "C"), ("N", 3, "C")])
     w = check_array(bary, "bary", [(3,), ("N", 3)])
     off = np.abs(w.sum(axis=-1) - 1.0) > 1e-6
     if np.any(off):
@@ -376,5 +388,7 @@ def interpolate(values: Any, bary: Any) -> np.ndarray:
         raise ValueError(
             f"bary must have one row per triangle of values, shape ({len(vals)}, 3); got {w.shape}"
         )
+    if vals.ndim == 1:
+        return np.asarray(w @ vals, dtype=np.float64)
     # Weights index the vertex axis, which is the second-to-last of values.
     return np.einsum("...k,...kc->...c", w, vals)

@@ -432,6 +432,8 @@ def sample_trilinear(levels: Any, uv: Any, lam: Any, *, wrap: str = "repeat") ->
     (array([0.]), array([3.]))
     >>> sample_trilinear(levels, uv, 0.25), sample_trilinear(levels, uv, 7)
     (array([0.75]), array([3.]))
+    >>> sample_trilinear(levels, np.zeros((0, 2)), 0.5)
+    array([], dtype=float64)
     """
     checked = _check_levels(levels)
     c = check_array(uv, "uv", (..., 2))
@@ -444,7 +446,7 @@ def sample_trilinear(levels: Any, uv: Any, lam: Any, *, wrap: str = "repeat") ->
             f"lam must be one number or have uv's leading shape {c.shape[:-1]}; got {lam_arr.shape}"
         ) from None
     lam_arr = np.clip(lam_arr, 0.0, len(checked) - 1)
-    result = None
+    result = np.zeros(c.shape[:-1] + checked[0].shape[2:])
     for k, level in enumerate(checked):
         # A hat function of lam: 1 at level k, falling to 0 at k - 1 and k + 1,
         # which is the linear blend of the two levels around lam.
@@ -456,8 +458,7 @@ def sample_trilinear(levels: Any, uv: Any, lam: Any, *, wrap: str = "repeat") ->
         sample[used] = _bilinear(level, c[used], wrap)
         if level.ndim == 3:
             weight = weight[..., None]
-        contribution = weight * sample
-        result = contribution if result is None else result + contribution
+        result += weight * sample
     return result
 
 

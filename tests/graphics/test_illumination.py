@@ -350,6 +350,10 @@ def test_shade_rejects_bad_arguments():
         shade([[0, 0, 0]], [UP], UP, [(0, 0, 1)], Material())
     with pytest.raises(ValueError, match="material must be a Material; got dict"):
         shade([[0, 0, 0]], [UP], UP, [], {})
+    with pytest.raises(
+        ValueError, match="lights must be a Light or a sequence of Lights; got str$"
+    ):
+        shade([[0, 0, 0]], [UP], UP, "nonsense", Material())
     with pytest.raises(ValueError, match="light.position - points must be non-zero vectors"):
         shade([[0, 0, 0]], [UP], UP, Light([0, 0, 0]), Material())
 

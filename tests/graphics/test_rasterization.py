@@ -585,7 +585,11 @@ def test_fill_triangle_random_fan_covers_each_pixel_at_most_once():
 
 
 def test_fill_triangle_rejects_zero_area():
-    with pytest.raises(ValueError, match="triangle must have non-zero area"):
+    with pytest.raises(
+        ValueError,
+        match=r"a, b, c must be the corners of a triangle of non-zero area; "
+        r"got a=\[0.0, 0.0\], b=\[1.0, 1.0\], c=\[2.0, 2.0\]",
+    ):
         fill_triangle([0, 0], [1, 1], [2, 2], 4, 4)
 
 

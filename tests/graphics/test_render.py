@@ -560,6 +560,27 @@ def test_per_corner_uv_equal_to_per_vertex_uv_gives_the_same_image():
     assert np.ptp(a) > 0.2
 
 
+@pytest.mark.parametrize(
+    "change, match",
+    [
+        (dict(lights="nonsense"), "lights must be a Light or a sequence of Lights; got str"),
+        (
+            dict(lights=[Light([0, 0, 5]), (0, 0, 1)]),
+            "lights must be Light objects; got tuple at 1",
+        ),
+        (dict(material="x"), "material must be a Material; got str"),
+    ],
+)
+def test_render_checks_lights_and_material_even_when_nothing_is_visible(change, match):
+    # The camera looks away from the mesh: no fragment is ever lit.
+    arguments = good_arguments() | camera_kwargs(8, 8, look_at([0, 0, -5], [0, 0, -10], [0, 1, 0]))
+    nothing = render(arguments.pop("vertices"), arguments.pop("faces"), **arguments)
+    assert not nothing.any()
+    arguments = good_arguments() | camera_kwargs(8, 8, look_at([0, 0, -5], [0, 0, -10], [0, 1, 0]))
+    with pytest.raises(ValueError, match=match):
+        render(arguments.pop("vertices"), arguments.pop("faces"), **arguments | change)
+
+
 def test_a_zero_area_face_raises_even_when_nothing_is_drawn():
     vertices = [[-1, -1, 0], [1, -1, 0], [0, 1, 0], [2, 2, 0]]
     behind = camera_kwargs(8, 8, look_at([0, 0, -5], [0, 0, -10], [0, 1, 0]))

@@ -431,5 +431,23 @@ def test_interpolate_rejects_mismatched_counts():
 
 
 def test_interpolate_rejects_bad_values_shape():
-    with pytest.raises(ValueError, match=r"values must have shape \(3, C\) or \(N, 3, C\)"):
+    with pytest.raises(
+        ValueError, match=r"values must have shape \(3,\) or \(3, C\) or \(N, 3, C\); got \(4, 2\)"
+    ):
         interpolate(np.zeros((4, 2)), [1, 0, 0])
+
+
+def test_interpolate_takes_one_scalar_a_vertex():
+    # Gouraud intensities or depths: values (3,) give a 0-d array at one point.
+    got = interpolate([1.0, 2.0, 4.0], [0.5, 0.25, 0.25])
+    assert got.shape == () and got.dtype == np.float64
+    assert float(got) == 2.0
+
+
+def test_interpolate_scalar_values_at_many_points_match_one_column_values():
+    rng = np.random.default_rng(0)
+    values = rng.normal(size=3)
+    bary = rng.dirichlet([1, 1, 1], size=6)
+    got = interpolate(values, bary)
+    assert got.shape == (6,)
+    np.testing.assert_allclose(got, interpolate(values[:, None], bary)[:, 0], atol=1e-15)

@@ -348,6 +348,14 @@ def test_trilinear_takes_one_lambda_per_point():
     np.testing.assert_allclose(got, expected, atol=1e-14)
 
 
+@pytest.mark.parametrize("texture_shape", [(4, 4), (4, 4, 3)])
+def test_trilinear_of_no_coordinates_is_an_empty_array(texture_shape):
+    levels = mipmaps(np.ones(texture_shape))
+    got = sample_trilinear(levels, np.zeros((0, 2)), 0.5)
+    assert isinstance(got, np.ndarray) and got.dtype == np.float64
+    assert got.shape == (0, *texture_shape[2:])
+
+
 def test_trilinear_rejects_bad_levels_and_lambda():
     levels = mipmaps(np.ones((4, 4)))
     with pytest.raises(ValueError, match=r"levels\[1\] must have shape \(2, 2\)"):
