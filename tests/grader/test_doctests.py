@@ -1,25 +1,34 @@
-"""The grader's docstring examples run (``make test`` collects doctests of graphics/ only)."""
+"""The grader's docstring examples run (``make test`` collects doctests of graphics/ only).
+
+The modules are discovered, not listed by hand: a new module with examples is
+tested without anyone remembering to add it here.
+"""
 
 import doctest
 import importlib
+import pkgutil
 
 import pytest
 
-MODULES = [
-    "grader.errors",
-    "grader.wire",
-    "grader.plugin",
-    "grader.check",
-    "grader.render",
-    "grader.grade",
-    "grader.release",
-    "grader.report.text",
-]
+import grader
+
+MODULES = sorted(m.name for m in pkgutil.walk_packages(grader.__path__, "grader."))
+
+
+def test_discovery_finds_every_module_with_examples():
+    # The modules the hand-written list once missed, and a subpackage's module.
+    assert {"grader.compare", "grader.hidden", "grader.report.text"} <= set(MODULES)
 
 
 @pytest.mark.parametrize("name", MODULES)
 def test_docstring_examples_run(name):
     module = importlib.import_module(name)
     flags = doctest.NORMALIZE_WHITESPACE | doctest.ELLIPSIS
-    failed, attempted = doctest.testmod(module, optionflags=flags, verbose=False)
-    assert attempted > 0 and failed == 0
+    failed, _ = doctest.testmod(module, optionflags=flags, verbose=False)
+    assert failed == 0
+
+
+def test_the_examples_that_were_missed_are_run():
+    flags = doctest.NORMALIZE_WHITESPACE | doctest.ELLIPSIS
+    module = importlib.import_module("grader.compare")
+    assert doctest.testmod(module, optionflags=flags, verbose=False).attempted > 0

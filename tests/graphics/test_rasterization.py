@@ -104,11 +104,25 @@ def test_line_midpoint_agrees_with_skimage_where_there_is_no_tie():
         if has_tie(x0, y0, x1, y1):
             continue
         rr, cc = line(y0, x0, y1, x1)
-        np.testing.assert_array_equal(
-            np.sort(line_midpoint(x0, y0, x1, y1), axis=0), np.sort(np.c_[cc, rr], axis=0)
-        )
+        ours = line_midpoint(x0, y0, x1, y1)
+        # Sets of (x, y) pixels: sorting the columns apart would let a line
+        # equal its mirror image.
+        assert {tuple(p) for p in ours.tolist()} == set(zip(cc.tolist(), rr.tolist(), strict=True))
+        assert len(ours) == len(rr)
         checked += 1
     assert checked > 100
+
+
+def test_skimage_cross_check_tells_a_line_from_its_mirror_image():
+    # (0, 0)-(3, 1) and its mirror (0, 1)-(3, 0) have the same sorted x and y
+    # columns but not the same pixels: the comparison above must see that.
+    ours = {tuple(p) for p in line_midpoint(0, 0, 3, 1).tolist()}
+    rr, cc = line(1, 0, 0, 3)
+    mirror = set(zip(cc.tolist(), rr.tolist(), strict=True))
+    assert ours != mirror
+    np.testing.assert_array_equal(
+        np.sort(line_midpoint(0, 0, 3, 1), axis=0), np.sort(np.c_[cc, rr], axis=0)
+    )
 
 
 def test_line_midpoint_long_line_beyond_int32_numerators():
