@@ -757,7 +757,10 @@ def test_the_walls_are_listed(mode):
         assert "namespaces" in walls
 
 
-BUSY = "import time\nt = time.time()\nwhile time.time() - t < 30:\n    pass\n"
+BUSY = (
+    "import sys, time\nprint('spinning', flush=True)\nt = time.time()\n"
+    "while time.time() - t < 30:\n    pass\n"
+)
 
 
 def test_the_time_limit_counts_cpu_time_so_a_loaded_machine_changes_no_grade():
@@ -771,8 +774,13 @@ def test_the_time_limit_counts_cpu_time_so_a_loaded_machine_changes_no_grade():
             pass
         return 'done'
     """
-    load = [subprocess.Popen([sys.executable, "-c", BUSY]) for _ in range(8)]
+    load = [
+        subprocess.Popen([sys.executable, "-c", BUSY], stdout=subprocess.PIPE, text=True)
+        for _ in range(8)
+    ]
     try:
+        for process in load:  # every loop spins before the call starts
+            assert process.stdout.readline() == "spinning\n"
         with child(code, timeout=1.0) as sub:
             sub.work(0.0)
             start = time.monotonic()
