@@ -45,6 +45,7 @@ import math
 from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from graphics._checks import check_array, check_points, check_vector
 
@@ -317,39 +318,40 @@ def _is_ear_naive(vertices: np.ndarray, remaining: list[int], a: int, b: int, c:
 # ---------------------------------------------------------------------------
 
 
-def triangulate(polygon: Any) -> np.ndarray:
+def triangulate(polygon: ArrayLike) -> np.ndarray:
     """Triangulate a simple polygon by ear clipping in O(n²).
 
     The refinement of :func:`triangulate_naive` the lecture calls "track
     convex and concave list":
 
-    * the remaining vertices form a doubly linked list (two index arrays),
-      so clipping is O(1);
-    * every vertex is classified once: convex when ``ccw(prev, v, next) > 0``,
-      else reflex (collinear vertices count as reflex, so they are never
-      clipped and always tested against);
-    * an ear test checks only the reflex vertices, because if any vertex lies
-      in a candidate ear's triangle, a reflex one does; they are kept in a
-      uniform grid of buckets, so a test visits only those near the triangle;
-    * clipping an ear changes the angle at its two neighbours only, so only
-      those two are reclassified (a reflex vertex can turn convex, a convex
-      one stays convex) and only those two are tested again: clipping never
-      changes whether any other vertex is an ear.
+    1. keep the remaining vertices in a ring (``prev`` and ``next_``), so a
+       clip is O(1);
+    2. sort every vertex once into the convex list (``ccw(prev, v, next) >
+       0``, the candidate ears) or the reflex list (the rest: collinear
+       vertices count as reflex, so they are never clipped and always tested
+       against);
+    3. take a candidate and test it against the **reflex** vertices only: if
+       any vertex lies in a candidate's triangle, a reflex one does;
+    4. clip an ear and reclassify its two neighbours only, the one angle each
+       that changed (a reflex one may turn convex and become a candidate);
+       the other vertices' ears are unchanged.
 
     So each vertex is tested when it first is convex and again each time a
-    neighbour is clipped: O(n) tests, each against at most n reflex
-    vertices, O(n²) in all (the naive method retests every vertex after each
-    clip). The candidate ears are taken shortest diagonal first, which keeps
-    the triangles small (cheap to test, better shaped) and works the same on
-    any shape, where walking round the polygon can fail the same tests over
-    and over on a spiral or a comb. On ordinary polygons the grid makes the
-    whole close to linear.
+    neighbour is clipped: O(n) tests, each against at most n reflex vertices,
+    O(n²) in all (the naive method retests every vertex after each clip).
+    Candidates are taken shortest diagonal first, which keeps the triangles
+    small and well shaped and works the same on any shape, where walking
+    round the polygon can fail the same tests over and over on a spiral or a
+    comb. The reflex list is kept in a uniform grid of buckets
+    (``_ReflexGrid``), so a test visits only the reflex vertices near the
+    triangle; on ordinary polygons that makes the whole close to linear.
 
     Parameters
     ----------
     polygon : array_like, shape (N, 2)
         A simple polygon, clockwise or counter-clockwise, N ≥ 3; collinear
-        vertices are allowed, repeated consecutive vertices are not.
+        vertices are allowed, repeated consecutive vertices are not. It is
+        not modified.
 
     Returns
     -------
@@ -393,80 +395,81 @@ def triangulate(polygon: Any) -> np.ndarray:
     n = len(vertices)
     # The clipping loop is sequential (each clip changes the next test), so it
     # runs on Python floats and lists, much faster than numpy scalars one at a
-    # time; the set-up and the final checks are vectorized.
-    xs = vertices[:, 0].tolist()
-    ys = vertices[:, 1].tolist()
-    prev = [n - 1, *range(n - 1)]
-    next_ = [*range(1, n), 0]
-    turn = _cross(vertices[prev], vertices, vertices[next_])
-    reflex = (turn <= 0).tolist()
-    grid = _ReflexGrid(vertices, np.flatnonzero(turn <= 0))
+    # time; the set-up and the final check are vectorized.
+    xs, ys = vertices[:, 0].tolist(), vertices[:, 1].tolist()
 
-    triangles: list[int] = []
+    def turn(a: int, b: int, c: int) -> float:
+        """``ccw`` of three vertices: positive where ``b`` is a convex corner."""
+        return (xs[b] - xs[a]) * (ys[c] - ys[a]) - (ys[b] - ys[a]) * (xs[c] - xs[a])
+
+    def candidate(v: int) -> tuple[float, int, int, int]:
+        """A candidate ear: its diagonal's squared length, the vertex and its neighbours."""
+        a, c = prev[v], next_[v]
+        dx, dy = xs[c] - xs[a], ys[c] - ys[a]
+        return dx * dx + dy * dy, v, a, c
+
+    # Step 1: the ring. Step 2: the convex and reflex lists.
+    prev, next_ = [n - 1, *range(n - 1)], [*range(1, n), 0]
+    corner = _cross(vertices[prev], vertices, vertices[next_])
+    reflex = _ReflexGrid(vertices, np.flatnonzero(corner <= 0).tolist())
+    convex = [candidate(v) for v in np.flatnonzero(corner > 0).tolist()]
+    heapq.heapify(convex)
+
+    triangles: list[tuple[int, int, int]] = []
     removed = [False] * n
-    stamp = [0] * n
-
-    # Candidate ears wait in a heap keyed by the squared length of the diagonal
-    # they would cut, shortest first. An entry is stale once its vertex's
-    # neighbours have changed (its stamp is old); a fresh one was pushed then
-    # if it is still convex.
-    # A failed candidate is not retested, since clipping elsewhere cannot make
-    # it an ear; it waits in `failed` only as a guard against rounding, for one
-    # more round when the heap runs dry before the end.
-    rel = vertices[next_] - vertices[prev]
-    heap = [
-        (d, v, 0) for v, d in enumerate(np.einsum("ij,ij->i", rel, rel).tolist()) if not reflex[v]
-    ]
-    heapq.heapify(heap)
-    failed: list[tuple[float, int, int]] = []
-    clipped = True
-    remaining = n
-    while remaining > 3:
-        if not heap:
-            if not clipped:
-                raise _not_simple(remaining)
-            heap = [entry for entry in failed if entry[2] == stamp[entry[1]]]
-            heapq.heapify(heap)
-            failed = []
-            clipped = False
+    # A candidate that fails is not retested (clipping elsewhere does not
+    # change its triangle); it waits here only as a guard against rounding,
+    # for one more round if the candidates run out before the end.
+    failed: list[tuple[float, int, int, int]] = []
+    clipped_since_retry = True
+    while len(triangles) < n - 3:
+        if not convex:
+            if not clipped_since_retry:
+                raise _not_simple(n - len(triangles))
+            convex, failed, clipped_since_retry = failed, [], False
+            heapq.heapify(convex)
             continue
-        entry = heapq.heappop(heap)
-        ear = entry[1]
-        if entry[2] != stamp[ear] or removed[ear]:
+        entry = heapq.heappop(convex)
+        _, ear, a, c = entry
+        # An entry is out of date once its vertex is gone or has new neighbours.
+        if removed[ear] or (prev[ear], next_[ear]) != (a, c):
             continue
-        a, c = prev[ear], next_[ear]
-        if not grid.is_empty_triangle(a, ear, c):
+        # Step 3: the ear test, against the reflex vertices only.
+        if reflex.any_inside(a, ear, c):
             failed.append(entry)
             continue
-        triangles += (a, ear, c)
+        # Step 4: clip, then reclassify the two neighbours.
+        triangles.append((a, ear, c))
         removed[ear] = True
-        next_[a] = c
-        prev[c] = a
-        remaining -= 1
-        clipped = True
-        for v, before, after in ((a, prev[a], c), (c, a, next_[c])):
-            stamp[v] += 1
-            if not grid.update(v, before, after, reflex):
-                dx, dy = xs[after] - xs[before], ys[after] - ys[before]
-                heapq.heappush(heap, (dx * dx + dy * dy, v, stamp[v]))
-    ear = next(v for v in range(n) if not removed[v])
+        next_[a], prev[c] = c, a
+        clipped_since_retry = True
+        for v in (a, c):
+            if turn(prev[v], v, next_[v]) > 0:
+                reflex.discard(v)
+                heapq.heappush(convex, candidate(v))
+            elif v not in reflex:
+                # Convex cannot turn reflex in exact arithmetic; if rounding
+                # says it did, it must be tested against from now on.
+                reflex.add(v)
+    ear = removed.index(False)
     a, c = prev[ear], next_[ear]
-    if (xs[ear] - xs[a]) * (ys[c] - ys[a]) - (ys[ear] - ys[a]) * (xs[c] - xs[a]) <= 0:
+    if turn(a, ear, c) <= 0:
         raise _not_simple(3)
-    triangles += (a, ear, c)
+    triangles.append((a, ear, c))
     return _finish(vertices, order, np.array(triangles, dtype=np.int64).reshape(-1, 3))
 
 
 class _ReflexGrid:
-    """The reflex vertices of a polygon, bucketed in a uniform grid.
+    """The reflex list of :func:`triangulate`: a set of vertices, bucketed in a grid.
 
-    Built once from the initial reflex set; a vertex leaves it when it turns
-    convex. Cells are sized to hold about two reflex vertices each, so an ear
-    test looks at the reflex vertices in (the cells of) the triangle's
-    bounding box rather than at all of them.
+    It answers the ear test, "does any reflex vertex lie in this triangle?",
+    by looking only at the grid cells under the triangle's bounding box
+    instead of at every reflex vertex. Cells are sized to hold about two of
+    the initial reflex vertices each. The grid keeps its own records; the
+    caller's lists are not touched.
     """
 
-    def __init__(self, vertices: np.ndarray, reflex_indices: np.ndarray) -> None:
+    def __init__(self, vertices: np.ndarray, reflex: list[int]) -> None:
         self.xs = vertices[:, 0].tolist()
         self.ys = vertices[:, 1].tolist()
         low = vertices.min(axis=0)
@@ -476,7 +479,7 @@ class _ReflexGrid:
         # Square roots one by one, so that tiny or huge extents cannot underflow
         # or overflow their product.
         cell = math.sqrt(extent[0]) * math.sqrt(extent[1])
-        cell *= math.sqrt(per_cell / max(len(reflex_indices), 1))
+        cell *= math.sqrt(per_cell / max(len(reflex), 1))
         self.nx = max(1, min(int(extent[0] / cell) + 1, 1024))
         self.ny = max(1, min(int(extent[1] / cell) + 1, 1024))
         self.x0, self.y0 = float(low[0]), float(low[1])
@@ -486,45 +489,34 @@ class _ReflexGrid:
         # coordinates with the index instead of looking them up.
         self.cells: list[list[tuple[int, float, float]]] = [[] for _ in range(self.nx * self.ny)]
         self.entry_of: dict[int, tuple[int, tuple[int, float, float]]] = {}
-        for v in reflex_indices.tolist():
-            self._add(v)
+        for v in reflex:
+            self.add(v)
 
-    def _cell(self, v: int) -> int:
+    def __contains__(self, v: int) -> bool:
+        return v in self.entry_of
+
+    def add(self, v: int) -> None:
+        """Put vertex ``v`` in the reflex list."""
         ix = min(int((self.xs[v] - self.x0) * self.sx), self.nx - 1)
         iy = min(int((self.ys[v] - self.y0) * self.sy), self.ny - 1)
-        return iy * self.nx + ix
-
-    def _add(self, v: int) -> None:
-        k = self._cell(v)
+        k = iy * self.nx + ix
         entry = (v, self.xs[v], self.ys[v])
         self.cells[k].append(entry)
         self.entry_of[v] = (k, entry)
 
-    def update(self, v: int, before: int, after: int, reflex: list[bool]) -> bool:
-        """Reclassify ``v`` between its new neighbours ``before`` and ``after``; is it reflex?"""
-        xs, ys = self.xs, self.ys
-        x, y = xs[v], ys[v]
-        is_reflex = (x - xs[before]) * (ys[after] - ys[before]) - (y - ys[before]) * (
-            xs[after] - xs[before]
-        ) <= 0
-        if is_reflex == reflex[v]:
-            return is_reflex
-        reflex[v] = is_reflex
-        # A convex vertex cannot turn reflex in exact arithmetic; if rounding
-        # says it did, it must still be tested against, so it joins the grid.
-        if is_reflex:
-            self._add(v)
-        else:
+    def discard(self, v: int) -> None:
+        """Take vertex ``v`` out of the reflex list, if it is in it."""
+        if v in self.entry_of:
             k, entry = self.entry_of.pop(v)
             self.cells[k].remove(entry)
-        return is_reflex
 
-    def is_empty_triangle(self, a: int, b: int, c: int) -> bool:
-        """Whether the counter-clockwise triangle ``abc`` holds no reflex vertex but a, c."""
+    def any_inside(self, a: int, b: int, c: int) -> bool:
+        """Whether a reflex vertex other than ``a`` and ``c`` lies in the triangle ``abc``.
+
+        ``abc`` is counter-clockwise; on an edge counts as inside.
+        """
         xs, ys = self.xs, self.ys
         ax, ay, bx, by, cx, cy = xs[a], ys[a], xs[b], ys[b], xs[c], ys[c]
-        if (bx - ax) * (cy - ay) - (by - ay) * (cx - ax) <= 0:
-            return False
         x0, y0, sx, sy, nx, ny = self.x0, self.y0, self.sx, self.sy, self.nx, self.ny
         i0 = int((min(ax, bx, cx) - x0) * sx)
         i1 = min(int((max(ax, bx, cx) - x0) * sx), nx - 1)
@@ -544,8 +536,8 @@ class _ReflexGrid:
                         and p != a
                         and p != c
                     ):
-                        return False
-        return True
+                        return True
+        return False
 
 
 # ---------------------------------------------------------------------------

@@ -30,17 +30,23 @@ leave a gap between them.
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from graphics._checks import check_int, check_points, check_scalar, check_vector
 
 __all__ = [
     "line_dda",
+    "line_midpoint_loop",
     "line_midpoint",
     "circle_midpoint",
     "clip_line",
     "line_midpoint_clipped",
+    "EdgeTable",
+    "edge_table",
+    "fill_polygon_loop",
     "fill_polygon",
     "fill_triangle",
 ]
@@ -112,38 +118,80 @@ def line_dda(x0: int, y0: int, x1: int, y1: int) -> np.ndarray:
     return out
 
 
-def _line_midpoint_loop(x0: int, y0: int, x1: int, y1: int) -> np.ndarray:
-    """The lecture's midpoint line, step by step, for every octant.
+def line_midpoint_loop(x0: int, y0: int, x1: int, y1: int) -> np.ndarray:
+    """Pixels of a line by the lecture's midpoint algorithm, step by step.
 
-    Kept readable (and used by the tests to prove :func:`line_midpoint`'s
-    closed form): walk along the major axis in the positive direction
-    (swapping the endpoints if needed and reversing the output after), in the
-    minor direction ``s = ±1``, with the lecture's integer decision variable.
+    The lecture's loop for the first octant (``0 <= dy <= dx``), with its
+    integer decision variable:
+
+    1. ``dx = x1 - x0``, ``dy = y1 - y0``, ``d = 2dy - dx``,
+       ``incE = 2dy``, ``incNE = 2(dy - dx)``; paint the first pixel;
+    2. while ``x < x1``: if the midpoint between the next two candidate
+       pixels is above the line (``d < 0``) step east, ``d += incE``;
+       if it is below (``d > 0``) step north-east, ``d += incNE``, ``y += 1``;
+       then ``x += 1`` and paint.
+
+    The other octants by symmetry: walk along the major axis (the one with
+    the larger extent) in the positive direction, swapping the endpoints if
+    needed and reversing the pixels after, and step the minor coordinate by
+    ``s = ±1``. At ``d = 0`` the line passes through the midpoint: the step
+    is taken only if it makes the minor coordinate smaller (``s < 0``), the
+    lecture's "change the choice used when d = 0", so that both endpoint
+    orders give the same pixels. :func:`line_midpoint` gives the same pixels
+    without the loop.
+
+    Parameters
+    ----------
+    x0, y0, x1, y1 : int
+        Integer endpoints.
+
+    Returns
+    -------
+    numpy.ndarray of int64, shape (K, 2)
+        ``(x, y)`` pixels in order from ``(x0, y0)``,
+        ``K = max(|x1 - x0|, |y1 - y0|) + 1``.
+
+    Raises
+    ------
+    ValueError
+        If an endpoint is not an integer.
+
+    Examples
+    --------
+    >>> line_midpoint_loop(0, 0, 4, 2)
+    array([[0, 0],
+           [1, 0],
+           [2, 1],
+           [3, 1],
+           [4, 2]])
+    >>> line_midpoint_loop(0, 0, -1, 3)
+    array([[ 0,  0],
+           [ 0,  1],
+           [-1,  2],
+           [-1,  3]])
     """
     x0, y0, x1, y1 = _endpoints(x0, y0, x1, y1)
     x_major = abs(x1 - x0) >= abs(y1 - y0)
-    # (u, v) = (major, minor) coordinates.
+    # (u, v) = (major, minor) coordinates: the lecture's (x, y) in any octant.
     u0, v0, u1, v1 = (x0, y0, x1, y1) if x_major else (y0, x0, y1, x1)
     swapped = u1 < u0
     if swapped:
         u0, v0, u1, v1 = u1, v1, u0, v0
     s = 1 if v1 >= v0 else -1
-    du, dv = u1 - u0, abs(v1 - v0)  # first octant: 0 <= dv <= du
+    du, dv = u1 - u0, abs(v1 - v0)  # the first octant's dx, dy: 0 <= dv <= du
     d = 2 * dv - du
     inc_e = 2 * dv
     inc_ne = 2 * (dv - du)
-    u, w = 0, 0
-    pixels = [(u0, v0)]
-    while u < du:
-        # d == 0: the midpoint is on the line; step only if that makes the
-        # minor coordinate smaller (s < 0): the tie rule.
-        if d > 0 or (d == 0 and s < 0):
+    u, v = u0, v0
+    pixels = [(u, v)]
+    while u < u1:
+        if d > 0 or (d == 0 and s < 0):  # north-east (ties: the tie rule)
             d += inc_ne
-            w += 1
-        else:
+            v += s
+        else:  # east
             d += inc_e
         u += 1
-        pixels.append((u0 + u, v0 + s * w))
+        pixels.append((u, v))
     out = np.array(pixels, dtype=np.int64)
     if not x_major:
         out = out[:, ::-1]
@@ -155,12 +203,7 @@ def _line_midpoint_loop(x0: int, y0: int, x1: int, y1: int) -> np.ndarray:
 def _midpoint_steps(x0: int, y0: int, x1: int, y1: int, lo: int, hi: int) -> np.ndarray:
     """Pixels number ``lo .. hi`` (counted from the first endpoint) of the midpoint line.
 
-    The midpoint decisions pick, at each major coordinate, the integer nearest
-    the ideal minor value ``v0 + dv * i / n``, ties to the smaller:
-    ``ceil(v0 + (2 dv i - n) / (2 n)) = floor((2 dv i + 2 n v0 + n - 1) / (2 n))``.
-    The numerators form an arithmetic sequence, so one ``arange`` and one
-    integer division give them all (in int32 when they fit: it divides
-    several times faster, which matters for short lines).
+    The closed form of :func:`line_midpoint` (see its steps 2 and 3).
     """
     dx, dy = x1 - x0, y1 - y0
     if abs(dx) >= abs(dy):
@@ -184,15 +227,27 @@ def _midpoint_steps(x0: int, y0: int, x1: int, y1: int, lo: int, hi: int) -> np.
 
 
 def line_midpoint(x0: int, y0: int, x1: int, y1: int) -> np.ndarray:
-    """Pixels of a line by the midpoint algorithm, all octants.
+    """Pixels of a line by the midpoint algorithm, all octants, without the loop.
 
-    The lecture's algorithm for the first octant (``dx = x1 - x0``,
-    ``dy = y1 - y0``, ``d = 2dy - dx``, ``incE = 2dy``, ``incNE = 2(dy - dx)``)
-    and the others by symmetry. The midpoint decisions always choose the
-    integer nearest the ideal line along the minor axis, ties to the smaller
-    minor coordinate, so this computes that rounding for every step at once
-    in integer arithmetic; the sequential loop is ``_line_midpoint_loop`` and
-    the tests check that both agree on every line in a 9×9 grid.
+    The same pixels as :func:`line_midpoint_loop`, the lecture's loop,
+    computed for every step at once. How the loop's steps map onto this:
+
+    1. *Set-up* (``d = 2dy - dx``, ``incE``, ``incNE``; the octant's major
+       axis and minor direction): the same, ``n = |dx|`` or ``|dy|`` steps
+       along the major axis.
+    2. *The decision at step i* (``d < 0``: east, ``d > 0``: north-east,
+       ``d = 0``: the tie rule). ``d`` before step ``i`` is ``2n`` times the
+       signed distance, along the minor axis, from the ideal line to the
+       midpoint above the current pixel, so the loop always takes the
+       integer nearest the ideal minor value ``v0 + dv * i / n``, ties to
+       the smaller: ``floor((2 dv i + 2 n v0 + n - 1) / (2 n))``.
+    3. *The increments* ``incE``, ``incNE``: the numerators ``2 dv i + ...``
+       of that formula grow by ``2 dv`` a step, so one ``arange`` makes them
+       all and one integer division turns them into pixels (in int32 when
+       they fit, which divides several times faster).
+
+    The tests check that both give the same pixels on every line of a 9×9
+    grid of endpoints.
 
     Parameters
     ----------
@@ -473,15 +528,73 @@ def line_midpoint_clipped(
 # --------------------------------------------------------------------------
 
 
-def _edge_table(vertices: np.ndarray) -> tuple[np.ndarray, ...]:
-    """The polygon's non-horizontal edges, each stored from its lower-y end.
+class EdgeTable(NamedTuple):
+    """The lecture's edge table: a polygon's non-horizontal edges, from their lower end.
 
-    Returns ``(y_low, x_low, y_high, dx_dy)``. Storing every edge from the
-    same end makes two polygons that share an edge compute bit-identical
-    crossings, which is what keeps shared edges gap- and overlap-free.
-    Horizontal edges never cross a scan line under the half-open rule, so
-    they are dropped (the lecture's first "problem").
+    One entry per edge, as four arrays of equal length: the lower end
+    ``(x_low, y_low)``, the upper end's ``y_high`` and the inverse slope
+    ``dx_dy``. An edge covers the scan lines ``y_low <= y < y_high`` (the
+    half-open rule, so a vertex shared by two edges is counted once, or
+    twice at a local extremum, which keeps the parity right). Storing every
+    edge from the same end makes two polygons that share an edge compute
+    bit-identical crossings, which keeps shared edges free of gaps and
+    overlaps. Made by :func:`edge_table`.
     """
+
+    y_low: np.ndarray
+    x_low: np.ndarray
+    y_high: np.ndarray
+    dx_dy: np.ndarray
+
+    def crossings(
+        self, y: np.ndarray | float, which: np.ndarray | slice = slice(None)
+    ) -> np.ndarray:
+        """Where the edges ``which`` cross scan line ``y`` (one ``y``, or one per edge).
+
+        Computed from each edge's lower end, not by the edge-coherent
+        ``x += 1/m`` per scan line, so no error accumulates.
+        """
+        return self.x_low[which] + (y - self.y_low[which]) * self.dx_dy[which]
+
+
+def edge_table(vertices: ArrayLike) -> EdgeTable:
+    """The edge table of a polygon: its non-horizontal edges, each from its lower end.
+
+    Horizontal edges never cross a scan line under the half-open rule, so
+    they are dropped (the lecture's first "problem"). The edges keep the
+    polygon's order; :func:`fill_polygon_loop` sorts them into buckets.
+
+    Parameters
+    ----------
+    vertices : array_like, shape (N, 2)
+        ``(x, y)`` vertices in window coordinates, ``N >= 3``; the last one
+        connects back to the first.
+
+    Returns
+    -------
+    EdgeTable
+        ``(y_low, x_low, y_high, dx_dy)``, one entry per non-horizontal edge.
+
+    Raises
+    ------
+    ValueError
+        If ``vertices`` has the wrong shape, fewer than 3 rows or non-finite
+        values.
+
+    Examples
+    --------
+    A triangle with a horizontal top edge has two edges in the table:
+
+    >>> table = edge_table([[0, 0], [4, 0], [0, 4]])
+    >>> table.y_low, table.y_high, table.dx_dy
+    (array([0., 0.]), array([4., 4.]), array([-1., -0.]))
+    >>> table.crossings(2.0)
+    array([2., 0.])
+    """
+    return _edge_table(_check_polygon(vertices))
+
+
+def _edge_table(vertices: np.ndarray) -> EdgeTable:
     a = vertices
     b = np.roll(vertices, -1, axis=0)
     low = np.where((a[:, 1] <= b[:, 1])[:, None], a, b)
@@ -489,37 +602,100 @@ def _edge_table(vertices: np.ndarray) -> tuple[np.ndarray, ...]:
     keep = low[:, 1] != high[:, 1]
     low, high = low[keep], high[keep]
     dx_dy = (high[:, 0] - low[:, 0]) / (high[:, 1] - low[:, 1])
-    return low[:, 1], low[:, 0], high[:, 1], dx_dy
+    return EdgeTable(low[:, 1], low[:, 0], high[:, 1], dx_dy)
 
 
-def _crossing_x(
-    y_low: np.ndarray, x_low: np.ndarray, dx_dy: np.ndarray, y: np.ndarray
-) -> np.ndarray:
-    """Where edges cross scan line ``y``; the one formula every caller shares."""
-    return x_low + (y - y_low) * dx_dy
+def _check_size(width: object, height: object) -> tuple[int, int]:
+    return check_int(width, "width", low=1), check_int(height, "height", low=1)
+
+
+def _check_polygon(vertices: object) -> np.ndarray:
+    vertices = check_points(vertices, "vertices", 2)
+    if len(vertices) < 3:
+        raise ValueError(f"vertices must have at least 3 rows; got {len(vertices)}")
+    return vertices
+
+
+def fill_polygon_loop(vertices: ArrayLike, width: int, height: int) -> np.ndarray:
+    """Fill a polygon by the lecture's scan-line loop: edge table, active edges, odd parity.
+
+    1. The global edge table (:func:`edge_table`), bucket-sorted: one bucket
+       per scan line, holding the edges whose lowest scan line it is, in
+       increasing ``x`` of their lower end.
+    2. For each scan line ``y`` from the top: the active-edge table gains
+       that bucket and loses the edges that have ended (``y_high <= y``).
+    3. The crossings of the active edges with the scan line, sorted by
+       increasing ``x``.
+    4. Odd parity: the crossings pair up, and each pair ``(x_left,
+       x_right)`` is a span; the pixels ``x_left <= x < x_right`` are filled.
+
+    :func:`fill_polygon` gives the same mask without the loop over scan
+    lines; the module's description has the edge rule.
+
+    Parameters
+    ----------
+    vertices : array_like, shape (N, 2)
+        ``(x, y)`` vertices in window coordinates, ``N >= 3``; the last one
+        connects back to the first.
+    width, height : int
+        Image size; the polygon is clipped to it.
+
+    Returns
+    -------
+    numpy.ndarray of bool, shape (height, width)
+        True at the pixels whose centre is inside.
+
+    Raises
+    ------
+    ValueError
+        If ``vertices`` has the wrong shape, fewer than 3 rows or non-finite
+        values, or the size is not a positive integer.
+
+    Examples
+    --------
+    >>> fill_polygon_loop([[1, 1], [4, 1], [4, 3], [1, 3]], 6, 5).astype(int)
+    array([[0, 0, 0, 0, 0, 0],
+           [0, 1, 1, 1, 0, 0],
+           [0, 1, 1, 1, 0, 0],
+           [0, 0, 0, 0, 0, 0],
+           [0, 0, 0, 0, 0, 0]])
+    """
+    vertices = _check_polygon(vertices)
+    width, height = _check_size(width, height)
+    table = _edge_table(vertices)
+    first = np.ceil(table.y_low).astype(np.int64)  # each edge's first scan line
+    stop = np.ceil(table.y_high).astype(np.int64)  # and the one after its last
+    buckets: dict[int, list[int]] = {}
+    for e in np.lexsort((table.x_low, first)).tolist():
+        buckets.setdefault(max(int(first[e]), 0), []).append(e)
+    mask = np.zeros((height, width), dtype=bool)
+    active: list[int] = []
+    for y in range(height):
+        active = [e for e in active + buckets.get(y, []) if stop[e] > y]
+        if not active:
+            continue
+        x = np.sort(table.crossings(np.float64(y), np.array(active)))
+        for left, right in zip(x[0::2], x[1::2], strict=True):
+            start = int(np.clip(np.ceil(left), 0, width))
+            end = int(np.clip(np.ceil(right), 0, width))
+            mask[y, start:end] = True
+    return mask
 
 
 def _spans(vertices: np.ndarray, width: int, height: int) -> tuple[np.ndarray, ...]:
     """Half-open pixel spans ``(y, x_start, x_end)`` of a polygon, clipped to the image.
 
-    The edge table and the active edges, vectorized: each edge is expanded
-    into the integer scan lines it covers, ``ceil(y_low) <= y < ceil(y_high)``
-    (that is ``y_low <= y < y_high``), so the active edges of every scan line
-    and their crossings come out of one array computation instead of a loop
-    that inserts and removes edges (``_fill_polygon_loop`` is that loop).
-    Sorting the crossings by ``(y, x)`` and pairing them (odd parity) gives
-    the spans ``x_left <= x < x_right``, i.e. pixels
-    ``ceil(x_left) .. ceil(x_right) - 1``.
+    :func:`fill_polygon_loop` without the loop (see :func:`fill_polygon`).
     """
-    y_low, x_low, y_high, dx_dy = _edge_table(vertices)
-    first = np.clip(np.ceil(y_low), 0, height).astype(np.int64)
-    stop = np.clip(np.ceil(y_high), 0, height).astype(np.int64)
+    table = _edge_table(vertices)
+    first = np.clip(np.ceil(table.y_low), 0, height).astype(np.int64)
+    stop = np.clip(np.ceil(table.y_high), 0, height).astype(np.int64)
     counts = stop - first
     total = int(counts.sum())
     edge = np.repeat(np.arange(len(counts)), counts)
     offsets = np.cumsum(counts) - counts
     y = first[edge] + (np.arange(total) - offsets[edge])
-    x = _crossing_x(y_low[edge], x_low[edge], dx_dy[edge], y)
+    x = table.crossings(y, edge)
     order = np.lexsort((x, y))
     y, x = y[order], x[order]
     # A closed polygon crosses each scan line an even number of times under
@@ -531,12 +707,23 @@ def _spans(vertices: np.ndarray, width: int, height: int) -> tuple[np.ndarray, .
     return span_y[keep], start[keep], end[keep]
 
 
-def _check_size(width: object, height: object) -> tuple[int, int]:
-    return check_int(width, "width", low=1), check_int(height, "height", low=1)
+def fill_polygon(vertices: ArrayLike, width: int, height: int) -> np.ndarray:
+    """Fill a polygon by scan line: edge table, active edges, odd parity, without the loop.
 
+    The same mask as :func:`fill_polygon_loop`, the lecture's loop; its
+    steps map onto array operations:
 
-def fill_polygon(vertices: np.ndarray, width: int, height: int) -> np.ndarray:
-    """Fill a polygon by scan line: edge table, active edges, odd parity.
+    1. *Edge table*: the same :func:`edge_table`.
+    2. *Active edges per scan line*: each edge is expanded into the integer
+       scan lines it covers, ``ceil(y_low) <= y < ceil(y_high)``, so the
+       active edges of every scan line come out of one ``repeat`` instead
+       of a table that gains and loses edges line by line.
+    3. *Sorted crossings*: all crossings of all scan lines at once, sorted
+       by ``(y, x)`` in one ``lexsort``.
+    4. *Odd parity*: consecutive crossings pair up into spans (a closed
+       polygon crosses each scan line an even number of times); each span
+       start adds 1 and each end subtracts 1 in a mark image, whose running
+       sum along the rows is then 1 inside the spans.
 
     Any simple or self-intersecting, convex or concave polygon, vertices in
     either order; the odd-parity (even-odd) rule decides the inside. The
@@ -550,9 +737,9 @@ def fill_polygon(vertices: np.ndarray, width: int, height: int) -> np.ndarray:
       a right or bottom edge (spans are ``x_left <= x < x_right``);
     * slivers (parts thinner than a pixel) get only the pixel centres they
       contain, possibly none: the fill never paints outside the polygon;
-    * intersections are computed from each edge's lower endpoint for all
-      active edges at once, instead of the edge-coherent ``x += 1/m`` per
-      scan line, so no error accumulates and shared edges agree exactly.
+    * intersections are computed from each edge's lower endpoint
+      (:meth:`EdgeTable.crossings`) instead of the edge-coherent ``x += 1/m``
+      per scan line, so no error accumulates and shared edges agree exactly.
 
     Parameters
     ----------
@@ -587,51 +774,10 @@ def fill_polygon(vertices: np.ndarray, width: int, height: int) -> np.ndarray:
     vertices = _check_polygon(vertices)
     width, height = _check_size(width, height)
     y, start, end = _spans(vertices, width, height)
-    # Mark each span's start with +1 and its end with -1; a running sum along
-    # each row is then 1 inside the spans (spans never overlap).
     marks = np.zeros((height, width + 1), dtype=np.int32)
     np.add.at(marks, (y, start), 1)
     np.add.at(marks, (y, end), -1)
     return np.cumsum(marks[:, :width], axis=1, dtype=np.int32) > 0
-
-
-def _check_polygon(vertices: object) -> np.ndarray:
-    vertices = check_points(vertices, "vertices", 2)
-    if len(vertices) < 3:
-        raise ValueError(f"vertices must have at least 3 rows; got {len(vertices)}")
-    return vertices
-
-
-def _fill_polygon_loop(vertices: np.ndarray, width: int, height: int) -> np.ndarray:
-    """:func:`fill_polygon` written as the lecture's loop over scan lines.
-
-    An edge table with one bucket per scan line (edges by their lowest scan
-    line, in increasing x of the lower endpoint) and an active-edge table
-    that gains a bucket and loses the finished edges at each scan line; the
-    crossings of all active edges are computed at once and filled by parity.
-    The tests check it gives exactly :func:`fill_polygon`'s mask.
-    """
-    vertices = _check_polygon(vertices)
-    width, height = _check_size(width, height)
-    y_low, x_low, y_high, dx_dy = _edge_table(vertices)
-    first = np.ceil(y_low).astype(np.int64)
-    stop = np.ceil(y_high).astype(np.int64)
-    buckets: dict[int, list[int]] = {}
-    for e in np.lexsort((x_low, first)):
-        buckets.setdefault(int(max(first[e], 0)), []).append(int(e))
-    mask = np.zeros((height, width), dtype=bool)
-    active: list[int] = []
-    for y in range(height):
-        active = [e for e in active if stop[e] > y] + [e for e in buckets.get(y, []) if stop[e] > y]
-        if not active:
-            continue
-        idx = np.array(active)
-        x = np.sort(_crossing_x(y_low[idx], x_low[idx], dx_dy[idx], np.float64(y)))
-        for left, right in zip(x[0::2], x[1::2], strict=True):
-            start = int(np.clip(np.ceil(left), 0, width))
-            end = int(np.clip(np.ceil(right), 0, width))
-            mask[y, start:end] = True
-    return mask
 
 
 # --------------------------------------------------------------------------

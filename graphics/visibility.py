@@ -28,9 +28,9 @@ import numpy as np
 
 from graphics._checks import check_array, check_int, check_range, check_vector
 from graphics.rasterization import (
+    EdgeTable,
     _barycentric_weights,
-    _crossing_x,
-    _edge_table,
+    edge_table,
     fill_polygon,
     fill_triangle,
 )
@@ -635,15 +635,15 @@ def scanline_render(
     # lower end exactly as fill_triangle stores it (same crossings).
     owner, y_low, x_low, y_high, dx_dy = [], [], [], [], []
     for t in ids:
-        table = _edge_table(triangles[t, :, :2])
+        table = edge_table(triangles[t, :, :2])
         owner.append(np.full(len(table[0]), t))
         for column, values in zip((y_low, x_low, y_high, dx_dy), table, strict=True):
             column.append(values)
     if not owner:
         return image
-    owner, y_low, x_low, y_high, dx_dy = (
-        np.concatenate(c) for c in (owner, y_low, x_low, y_high, dx_dy)
-    )
+    owner = np.concatenate(owner)
+    table = EdgeTable(*(np.concatenate(c) for c in (y_low, x_low, y_high, dx_dy)))
+    y_low, x_low, y_high, dx_dy = table
     first = np.clip(np.ceil(y_low), 0, height).astype(np.int64)
     stop = np.clip(np.ceil(y_high), 0, height).astype(np.int64)
     order = np.argsort(first, kind="stable")
@@ -654,7 +654,7 @@ def scanline_render(
         active = np.concatenate([active[stop[active] > y], entering[stop[entering] > y]])
         if len(active) == 0:
             continue
-        x = _crossing_x(y_low[active], x_low[active], dx_dy[active], np.float64(y))
+        x = table.crossings(np.float64(y), active)
         # Each active triangle has exactly two active edges (half-open rule).
         by_owner = np.lexsort((x, owner[active]))
         tri = owner[active][by_owner][0::2]

@@ -499,3 +499,23 @@ def test_triangulation_rejects_a_figure_eight(method):
     figure_eight = [[0, 0], [2, 1], [2, -1], [0, 1]]
     with pytest.raises(ValueError, match=r"polygon is not simple"):
         method(figure_eight)
+
+
+@pytest.mark.parametrize("method", [triangulate, triangulate_naive])
+def test_triangulate_leaves_the_callers_polygon_unchanged(method):
+    polygon = [[0.0, 0.0], [2.0, 0.0], [2.0, 1.0], [1.0, 1.0], [1.0, 2.0], [0.0, 2.0]]
+    before = [list(p) for p in polygon]
+    array = np.array(polygon)
+    method(polygon)
+    method(array)
+    assert polygon == before
+    np.testing.assert_array_equal(array, before)
+
+
+def test_triangulate_ear_test_sees_a_reflex_vertex_on_the_diagonal():
+    # Vertex 3 lies on the diagonal (5, 1) of the candidate ear at 0: that ear
+    # must not be cut, so no triangle has the corners 5, 0, 1.
+    L = np.array([[0, 0], [2, 0], [2, 1], [1, 1], [1, 2], [0, 2]], dtype=float)
+    triangles = triangulate(L)
+    assert_triangulates(L, triangles)
+    assert not any(sorted(t) == [0, 1, 5] for t in triangles.tolist())

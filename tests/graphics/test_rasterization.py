@@ -14,15 +14,16 @@ from skimage.draw import circle_perimeter, line, polygon
 from skimage.measure import points_in_poly
 
 from graphics.rasterization import (
-    _fill_polygon_loop,
-    _line_midpoint_loop,
     circle_midpoint,
     clip_line,
+    edge_table,
     fill_polygon,
+    fill_polygon_loop,
     fill_triangle,
     line_dda,
     line_midpoint,
     line_midpoint_clipped,
+    line_midpoint_loop,
 )
 
 GRID = range(-4, 5)  # 9 x 9 endpoints: every octant, every slope class
@@ -71,14 +72,14 @@ def test_line_midpoint_matches_the_nearest_pixel_reference_on_a_grid():
 def test_line_midpoint_closed_form_equals_the_sequential_loop():
     for x0, y0, x1, y1 in ALL_LINES:
         np.testing.assert_array_equal(
-            line_midpoint(x0, y0, x1, y1), _line_midpoint_loop(x0, y0, x1, y1)
+            line_midpoint(x0, y0, x1, y1), line_midpoint_loop(x0, y0, x1, y1)
         )
 
 
 def test_line_midpoint_loop_matches_the_reference():
     for x0, y0, x1, y1 in ALL_LINES:
         expected = reference_line(x0, y0, x1, y1, tie_to_smaller=True)
-        np.testing.assert_array_equal(_line_midpoint_loop(x0, y0, x1, y1), expected)
+        np.testing.assert_array_equal(line_midpoint_loop(x0, y0, x1, y1), expected)
 
 
 def test_line_midpoint_swapped_endpoints_give_the_same_pixels_reversed():
@@ -128,7 +129,7 @@ def test_skimage_cross_check_tells_a_line_from_its_mirror_image():
 def test_line_midpoint_long_line_beyond_int32_numerators():
     # 2 * dy * (n + 1) exceeds 2**31 here, so the int64 path is taken.
     args = (3, -7, 70_003, 30_001)
-    np.testing.assert_array_equal(line_midpoint(*args), _line_midpoint_loop(*args))
+    np.testing.assert_array_equal(line_midpoint(*args), line_midpoint_loop(*args))
 
 
 @settings(deadline=None, max_examples=50)
@@ -447,8 +448,34 @@ def test_fill_polygon_loop_version_equals_the_vectorized_one():
         n = rng.integers(3, 12)
         vertices = rng.integers(-3, 25, size=(n, 2)) if k % 2 else rng.uniform(-5, 30, (n, 2))
         np.testing.assert_array_equal(
-            _fill_polygon_loop(vertices, 24, 20), fill_polygon(vertices, 24, 20)
+            fill_polygon_loop(vertices, 24, 20), fill_polygon(vertices, 24, 20)
         )
+
+
+def test_fill_polygon_loop_matches_the_pixel_centre_reference_on_concave_polygons():
+    # The loop checked on its own, not only against the vectorized fill.
+    vertices = [[1, 1], [3, 1], [3, 3], [5, 3], [5, 1], [8, 1], [8, 6], [4, 4], [1, 6]]
+    np.testing.assert_array_equal(
+        fill_polygon_loop(vertices, 10, 8), shifted_point_reference(vertices, 10, 8)
+    )
+
+
+def test_edge_table_drops_horizontal_edges_and_stores_edges_from_their_lower_end():
+    table = edge_table([[0, 4], [4, 4], [2, 0]])  # the edge (0, 4)-(4, 4) is horizontal
+    np.testing.assert_array_equal(table.y_low, [0.0, 0.0])
+    np.testing.assert_array_equal(table.x_low, [2.0, 2.0])
+    np.testing.assert_array_equal(table.y_high, [4.0, 4.0])
+    np.testing.assert_array_equal(np.sort(table.crossings(2.0)), [1.0, 3.0])
+
+
+def test_edge_table_crossings_of_one_edge_per_scan_line():
+    table = edge_table([[0, 0], [4, 0], [0, 4]])
+    np.testing.assert_array_equal(table.crossings(np.array([1.0, 3.0]), np.array([0, 1])), [3, 0])
+
+
+def test_edge_table_rejects_too_few_vertices():
+    with pytest.raises(ValueError, match="vertices must have at least 3 rows; got 2"):
+        edge_table([[0, 0], [1, 1]])
 
 
 def test_fill_polygon_handles_horizontal_edges_and_shared_vertices():
