@@ -23,6 +23,7 @@ def _grade(args: argparse.Namespace) -> int:
             budget=args.budget,
             force=args.force,
             sandbox=args.sandbox,
+            secret_file=args.secret_file,
         )
     except (InputError, SandboxError) as exc:
         print(f"grader grade: error: {exc}", file=sys.stderr)
@@ -160,6 +161,14 @@ def build_parser() -> argparse.ArgumentParser:
             "where it runs, else the fallback (as root: a uid of its own, Landlock, seccomp, "
             "cgroups); 'none' is a plain subprocess with rlimits only and must be asked for. "
             "grades.csv and every feedback page say which wall each notebook got"
+        ),
+    )
+    grade.add_argument(
+        "--secret-file",
+        metavar="FILE",
+        help=(
+            "the instructor's secret that draws the hidden cases (default $GRADER_SECRET or "
+            "$GRADER_SECRET_FILE); keep it outside the course and the submissions"
         ),
     )
     grade.add_argument(

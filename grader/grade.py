@@ -62,7 +62,10 @@ class Settings:
     ``limits`` bound each child (see :class:`grader.sandbox.Limits`), ``budget``
     is the wall-clock seconds one notebook may take in all, ``hide`` the paths no
     child may see, ``sandbox`` the isolation to use (None: the best available),
-    ``grace`` how long after its budget a worker busy with a notebook is killed.
+    ``grace`` how long after its budget a worker busy with a notebook is killed,
+    ``public_only`` whether to run only the public cases (``grader check`` without
+    the instructor's secret), ``secret_file`` the instructor's secret that draws
+    the hidden cases in the workers (see :mod:`grader.hidden`).
     """
 
     limits: Limits = field(default_factory=Limits)
@@ -71,6 +74,8 @@ class Settings:
     sandbox: str | None = None
     suites_dir: str | None = None
     grace: float = KILL_GRACE
+    public_only: bool = False
+    secret_file: str | None = None
 
 
 @dataclass
@@ -267,7 +272,11 @@ def _grade(job: Job, settings: Settings, deadline: float, run_suite: Callable) -
         if job.notebook is None:
             return SubmissionResult(job.submission, None, job.path, error=why)
         result = run_suite(
-            job.notebook, DeadSubmission(why), suites_dir=settings.suites_dir, name=job.submission
+            job.notebook,
+            DeadSubmission(why),
+            suites_dir=settings.suites_dir,
+            name=job.submission,
+            public_only=settings.public_only,
         )
         result.error, result.path = why, job.path
         return result
@@ -296,7 +305,11 @@ def _grade(job: Job, settings: Settings, deadline: float, run_suite: Callable) -
     )
     try:
         result = run_suite(
-            notebook, submission, suites_dir=settings.suites_dir, name=job.submission
+            notebook,
+            submission,
+            suites_dir=settings.suites_dir,
+            name=job.submission,
+            public_only=settings.public_only,
         )
     finally:
         submission.close()
@@ -320,6 +333,7 @@ def grade_one(
     hide: Sequence[str] = (),
     sandbox: str | None = None,
     budget: float = DEFAULT_BUDGET,
+    public_only: bool = False,
 ) -> SubmissionResult:
     """Grade one notebook file in this process; never raises for a bad file (the result says)."""
     path = Path(path)
@@ -329,6 +343,7 @@ def grade_one(
         hide=tuple(hide),
         sandbox=sandbox,
         suites_dir=suites_dir,
+        public_only=public_only,
     )
     return grade_job(Job(str(path), name or path.stem, notebook), settings)
 
@@ -347,6 +362,7 @@ def _worker_main(connection: Any, suites_env: str | None) -> None:
         resource.setrlimit(resource.RLIMIT_AS, (WORKER_MEMORY, WORKER_MEMORY))
     except (ValueError, OSError):
         pass
+    connection.send("ready")
     while True:
         try:
             message = connection.recv()
@@ -355,6 +371,10 @@ def _worker_main(connection: Any, suites_env: str | None) -> None:
         if message is None:
             return
         job, settings = message
+        if settings.secret_file is not None:
+            from grader import hidden
+
+            os.environ[hidden.SECRET_FILE_ENV] = settings.secret_file
         connection.send(grade_job(job, settings))
 
 
@@ -369,6 +389,24 @@ class _Worker:
         self.connection = parent
         self.index: int | None = None
         self.deadline = 0.0
+
+    def wait_ready(self) -> _Worker:
+        """Wait for the worker's first word; a worker that cannot start stops the batch."""
+        if not (self.connection.poll(120) and self._receive_ready()):
+            self.stop(kill=True)
+            raise WorkerError(
+                "a grading worker could not start (exit code "
+                f"{self.process.exitcode}); when calling grader.grade.main from a script, "
+                "guard the call with `if __name__ == '__main__':` (multiprocessing's spawn "
+                "imports the script again)"
+            )
+        return self
+
+    def _receive_ready(self) -> bool:
+        try:
+            return self.connection.recv() == "ready"
+        except (EOFError, OSError):
+            return False
 
     def give(self, index: int, job: Job, settings: Settings) -> None:
         self.index, self.deadline = index, time.monotonic() + settings.budget + settings.grace
@@ -387,6 +425,10 @@ class _Worker:
             self.process.kill()
             self.process.join(timeout=10)
         self.connection.close()
+
+
+class WorkerError(RuntimeError):
+    """The grader could not start a worker process: the batch cannot run at all."""
 
 
 def _error_row(job: Job, why: str) -> SubmissionResult:
@@ -433,6 +475,8 @@ def grade_all(
     workers: list[_Worker] = []
     try:
         workers = [_Worker(context) for _ in range(min(jobs_count, len(jobs)))]
+        for worker in workers:
+            worker.wait_ready()
         while pending or any(w.index is not None for w in workers):
             for worker in workers:
                 if worker.index is None and pending:
@@ -462,7 +506,7 @@ def grade_all(
                             "grader error: the grader's worker died while grading this notebook "
                             f"(exit code {worker.process.exitcode})",
                         )
-                        workers[slot] = worker = _Worker(context)
+                        workers[slot] = worker = _Worker(context).wait_ready().wait_ready()
                 elif time.monotonic() >= worker.deadline:
                     result = _error_row(
                         job,
@@ -471,7 +515,7 @@ def grade_all(
                         "judging its answers); not graded",
                     )
                     worker.stop(kill=True)
-                    workers[slot] = worker = _Worker(context)
+                    workers[slot] = worker = _Worker(context).wait_ready()
                 if result is not None:
                     worker.index = None
                     finish(index, result)
@@ -495,8 +539,15 @@ def _replace_file(path: Path, text: str) -> None:
 class Reports:
     """Writes ``grades.csv`` after every result and each learner's pages once they are done."""
 
-    def __init__(self, out: Path, jobs: Sequence[Job], *, hidden: str = "show") -> None:
-        self.out, self.hidden = out, hidden
+    def __init__(
+        self,
+        out: Path,
+        jobs: Sequence[Job],
+        *,
+        hidden: str = "show",
+        suites_dir: str | None = None,
+    ) -> None:
+        self.out, self.hidden, self.suites_dir = out, hidden, suites_dir
         self.jobs = list(jobs)
         self.left: dict[str, int] = defaultdict(int)
         for job in self.jobs:
@@ -519,6 +570,15 @@ class Reports:
         from grader.report import csv as csv_report
 
         _replace_file(self.out / "grades.csv", csv_report.text(self.finished()))
+
+    def write_class(self, jobs: Sequence[Job]) -> None:
+        """``class.json`` and ``class.html``: the class at a glance, similar code included."""
+        from grader import similarity
+        from grader.report import klass
+
+        results = self.finished()
+        similar = similarity.find(results, suites_dir=self.suites_dir)
+        klass.write(klass.summary(results, similar), self.out)
 
     def write_learner(self, learner: str) -> None:
         from grader.report import html as html_report
@@ -580,6 +640,7 @@ def main(
     budget: float = DEFAULT_BUDGET,
     force: bool = False,
     sandbox: str | None = None,
+    secret_file: str | os.PathLike[str] | None = None,
 ) -> list[SubmissionResult]:
     """Grade notebooks and folders of notebooks into ``out``; returns the results.
 
@@ -600,6 +661,10 @@ def main(
         Seconds one notebook may take in all: reading, cells, calls and judging.
     force : bool
         Replace a gradebook already in ``out``.
+    secret_file : path, optional
+        The instructor's secret that draws the hidden cases (else
+        ``$GRADER_SECRET`` / ``$GRADER_SECRET_FILE``, else the public development
+        seed); hidden from every child.
 
     Raises
     ------
@@ -619,8 +684,20 @@ def main(
         raise ValueError(f"hidden must be one of {', '.join(HIDDEN_CASES)}; got {hidden!r}")
     out = Path(out)
     check_out(out, submissions, force=force)
-    batch = plan(submissions, suites_dir)
     hide = [os.path.realpath(out), *(os.path.realpath(s) for s in submissions)]
+    from grader import hidden as hidden_cases
+
+    if secret_file is not None:
+        try:
+            hidden_cases.read_secret_file(secret_file)
+        except (OSError, ValueError) as exc:
+            raise InputError(f"--secret-file {secret_file}: {exc}") from None
+        secret_file = os.path.realpath(secret_file)
+    elif os.environ.get(hidden_cases.SECRET_FILE_ENV):
+        secret_file = os.path.realpath(os.environ[hidden_cases.SECRET_FILE_ENV])
+    if secret_file is not None:
+        hide.append(secret_file)
+    batch = plan(submissions, suites_dir)
     solutions = Path(__file__).resolve().parent.parent / "solutions"
     if solutions.is_dir():
         hide.append(str(solutions))
@@ -630,9 +707,12 @@ def main(
         hide=tuple(hide),
         sandbox=method(sandbox),
         suites_dir=suites_dir,
+        secret_file=None if secret_file is None else str(secret_file),
     )
     out.mkdir(parents=True, exist_ok=True)
-    reports = Reports(out, batch, hidden=hidden)
+    reports = Reports(out, batch, hidden=hidden, suites_dir=suites_dir)
     reports.write_csv()
     grade_all(batch, settings, jobs_count=jobs, progress=progress, on_result=reports.add)
-    return reports.finished()
+    results = reports.finished()
+    reports.write_class(batch)
+    return results

@@ -137,7 +137,7 @@ def test_the_results_are_sorted_and_say_which_sandbox(graded):
         ("bob", "90_toy"),
         ("zed", "90_toy"),
     ]
-    assert results[0].sandbox in ("bubblewrap", "subprocess")
+    assert results[0].sandbox in ("bubblewrap", "fallback")
 
 
 def test_grade_one_grades_a_single_file(tmp_path):

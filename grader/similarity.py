@@ -1,0 +1,228 @@
+"""Who copied: near-identical graded functions between learners, and copies of the reference.
+
+Each learner's graded functions (the last definition of each name the suite
+grades, docstring left out) are fingerprinted with copydetect's winnowing:
+the code is tokenized by Pygments, names become ``V`` or ``F`` and strings
+``S`` (so renaming variables changes nothing), and hashes of every
+:data:`K`-character window are winnowed to a few per :data:`WINDOW`-character
+stretch.
+
+A fingerprint that many learners share is what the assignment makes everyone
+write (the stub's shape, ``np.asarray(x, dtype=float)``): as MOSS ignores
+passages that appear in more than a set number of submissions, a fingerprint
+found in more than :func:`common_limit` learners' code is boilerplate and is
+not counted. What is left is each learner's own code, and two learners are
+flagged when they share most of it:
+
+- a **pair** when the fingerprints they share cover at least :data:`THRESHOLD`
+  of *each* one's own code (so a short function copied into a long notebook,
+  or a long one that happens to contain a short one, is not enough) and at
+  least :data:`MIN_SHARED` characters of it: below about two full lines of
+  filtered code, independent solutions of a one-line exercise coincide;
+- a **copy of the reference** when the fingerprints of the learner's own code
+  found in the reference functions of the same names (``graphics``, which
+  every learner's machine holds for the demos) cover :data:`THRESHOLD` of it,
+  with the same minimum.
+
+The threshold of 0.7 leaves room for a copy with edits (a renamed helper, a
+reordered line, a changed comment: the example class's copied pair keeps 96 %),
+while honest solutions, with the common fingerprints removed, share next to
+nothing: 0 % for every other pair of the example class. Without that removal,
+learners who filled in the same released notebook share 91–97 % of their
+graded code with each other, which is why it is removed.
+"""
+
+from __future__ import annotations
+
+import ast
+import importlib
+import inspect
+import io
+from collections import Counter, defaultdict
+from collections.abc import Sequence
+from itertools import combinations
+from typing import Any
+
+from grader.results import SubmissionResult
+
+K = 25
+WINDOW = 6
+THRESHOLD = 0.7
+MIN_SHARED = 60
+
+
+def common_limit(learners: int) -> int:
+    """How many learners may share a fingerprint before it counts as boilerplate.
+
+    Examples
+    --------
+    >>> common_limit(9), common_limit(300)
+    (3, 30)
+    """
+    return max(3, learners // 10)
+
+
+def _function_sources(code: str, names: set[str]) -> dict[str, str]:
+    """The last top-level definition of each name in ``code``, without its docstring."""
+    try:
+        tree = ast.parse(code)
+    except (SyntaxError, ValueError, RecursionError, MemoryError):
+        return {}
+    found: dict[str, str] = {}
+    for node in tree.body:
+        if isinstance(node, ast.FunctionDef | ast.AsyncFunctionDef) and node.name in names:
+            body = node.body
+            if (
+                body
+                and isinstance(body[0], ast.Expr)
+                and isinstance(body[0].value, ast.Constant)
+                and isinstance(body[0].value.value, str)
+            ):
+                body = body[1:]
+            lines = code.splitlines()
+            if body:
+                start, end = body[0].lineno - 1, body[-1].end_lineno or body[-1].lineno
+                found[node.name] = "\n".join(lines[start:end])
+    return found
+
+
+def learner_functions(path: str, names: set[str]) -> dict[str, str]:
+    """The graded functions of one notebook file, read within the grader's size limits."""
+    from grader import notebook as nb
+
+    try:
+        node = nb.read(path)
+        cells, _ = nb.code_cells(node)
+    except (nb.NotebookError, OSError, ValueError, RecursionError):
+        return {}
+    found: dict[str, str] = {}
+    for cell in cells:
+        found.update(_function_sources(cell.source, names))
+    return found
+
+
+def reference_functions(modules: Sequence[str], names: set[str]) -> dict[str, str]:
+    """The reference's functions of those names, without docstrings."""
+    found: dict[str, str] = {}
+    for module_name in modules:
+        try:
+            module = importlib.import_module(module_name)
+            code = inspect.getsource(module)
+        except (ImportError, OSError, TypeError):
+            continue
+        for name, source in _function_sources(code, names).items():
+            found.setdefault(name, source)
+    return found
+
+
+def _fingerprint(code: str) -> Any:
+    from copydetect import CodeFingerprint
+
+    return CodeFingerprint("code.py", K, WINDOW, fp=io.StringIO(code), language="python")
+
+
+def _own_share(mine: Any, theirs: set[int], common: set[int]) -> tuple[float, int]:
+    """The share of ``mine``'s own (non-common) code found in ``theirs``, and its size.
+
+    Sizes are characters of filtered code covered by fingerprints, as copydetect
+    measures them (its ``get_copied_slices``).
+    """
+    own = {h for h in mine.hashes if h not in common}
+    size = _covered(mine, own)
+    if not size:
+        return 0.0, 0
+    covered = _covered(mine, own & theirs)
+    return covered / size, covered
+
+
+def _covered(fingerprint: Any, hashes: set[int]) -> int:
+    """Characters of ``fingerprint``'s filtered code that the ``hashes`` cover."""
+    import numpy as np
+    from copydetect.utils import get_copied_slices
+
+    positions = [i for h in hashes for i in fingerprint.hash_idx.get(h, ())]
+    if not positions:
+        return 0
+    starts, ends = get_copied_slices(np.array(positions), fingerprint.k)
+    return int(np.sum(ends - starts))
+
+
+def find(results: Sequence[SubmissionResult], suites_dir: str | None = None) -> dict[str, Any]:
+    """Flagged pairs and copies of the reference among the graded notebooks.
+
+    Returns a dict with ``method`` (one sentence naming the rule and the
+    threshold), ``pairs`` and ``reference``; each flagged entry lists the
+    functions side by side.
+    """
+    from grader.suites import find_suites
+
+    suites = find_suites(suites_dir)
+    by_notebook: dict[str, list[SubmissionResult]] = defaultdict(list)
+    for result in results:
+        if result.notebook in suites and result.path and result.error is None:
+            by_notebook[result.notebook].append(result)
+    pairs: list[dict[str, Any]] = []
+    copies: list[dict[str, Any]] = []
+    for notebook, rows in sorted(by_notebook.items()):
+        suite = suites[notebook]
+        names = set(suite.questions)
+        code = {r.submission: learner_functions(r.path, names) for r in rows}
+        prints = {
+            learner: _fingerprint("\n\n".join(functions[n] for n in sorted(functions)))
+            for learner, functions in code.items()
+            if functions
+        }
+        counts = Counter(h for fp in prints.values() for h in fp.hashes)
+        common = {h for h, n in counts.items() if n > common_limit(len(prints))}
+        reference = reference_functions(suite.reference_modules, names)
+        reference_print = _fingerprint("\n\n".join(reference[n] for n in sorted(reference)))
+        for a, b in combinations(sorted(prints), 2):
+            share_a, shared_a = _own_share(prints[a], prints[b].hashes, common)
+            share_b, shared_b = _own_share(prints[b], prints[a].hashes, common)
+            if min(share_a, share_b) >= THRESHOLD and min(shared_a, shared_b) >= MIN_SHARED:
+                pairs.append(
+                    {
+                        "notebook": notebook,
+                        "a": a,
+                        "b": b,
+                        "similarity": min(share_a, share_b),
+                        "functions": _side_by_side(code[a], code[b]),
+                    }
+                )
+        for learner, fingerprint in sorted(prints.items()):
+            share, shared = _own_share(fingerprint, reference_print.hashes, common)
+            if share >= THRESHOLD and shared >= MIN_SHARED:
+                copies.append(
+                    {
+                        "notebook": notebook,
+                        "submission": learner,
+                        "similarity": share,
+                        "functions": [
+                            {**f, "reference": f"{suite.reference_modules[0]}.{f['function']}"}
+                            for f in _side_by_side(code[learner], reference)
+                        ]
+                        if suite.reference_modules
+                        else [],
+                    }
+                )
+    return {
+        "method": (
+            f"copydetect winnowing (k = {K}, window {WINDOW}); fingerprints shared by more than "
+            f"max(3, a tenth of the class) learners are boilerplate; flagged when the rest "
+            f"shared covers at least {THRESHOLD:.0%} of each one's own code and at least "
+            f"{MIN_SHARED} characters of it."
+        ),
+        "pairs": pairs,
+        "reference": copies,
+    }
+
+
+def _side_by_side(a: dict[str, str], b: dict[str, str]) -> list[dict[str, Any]]:
+    """The functions both have, most similar first, each with its own similarity."""
+    shown = []
+    for name in sorted(set(a) & set(b)):
+        fa, fb = _fingerprint(a[name]), _fingerprint(b[name])
+        union = fa.hashes | fb.hashes
+        similarity = len(fa.hashes & fb.hashes) / len(union) if union else 0.0
+        shown.append({"function": name, "similarity": similarity, "a": a[name], "b": b[name]})
+    return sorted(shown, key=lambda f: -f["similarity"])
