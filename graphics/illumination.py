@@ -25,6 +25,7 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from graphics._checks import (
     check_array,
@@ -34,8 +35,19 @@ from graphics._checks import (
     check_vector,
     normalize,
 )
+from graphics._geometry import dot_columns, dot_rows
 
-__all__ = ["reflect", "phong_intensity", "attenuation", "Light", "Material", "shade"]
+__all__ = [
+    "reflect",
+    "phong_intensity",
+    "attenuation",
+    "Light",
+    "Material",
+    "shade",
+    "shade_rows",
+    "check_lighting",
+    "lambert_and_highlight",
+]
 
 
 def _directions(x: Any, name: str) -> np.ndarray:
@@ -74,12 +86,7 @@ def reflect(l: Any, n: Any) -> np.ndarray:  # noqa: E741 - the lecture's name
     l = check_array(l, "l", [(3,), ("N", 3)])  # noqa: E741
     n = _directions(n, "n")
     _check_rows(("l", l), ("n", n))
-    return 2.0 * _dot(n, l)[..., None] * n - l
-
-
-def _dot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Row-wise dot products; einsum avoids the slow strided sum over a last axis of 3."""
-    return np.einsum("...i,...i->...", a, b)
+    return 2.0 * dot_rows(n, l)[..., None] * n - l
 
 
 def _check_rows(*named: tuple[str, np.ndarray]) -> None:
@@ -90,18 +97,9 @@ def _check_rows(*named: tuple[str, np.ndarray]) -> None:
         raise ValueError(f"{', '.join(counts)} must have the same number of rows; {listed}")
 
 
-def _lambert_and_specular(
-    n: np.ndarray,
-    l: np.ndarray,  # noqa: E741 - the lecture's name
-    v: np.ndarray,
-    shininess: float,
-) -> tuple[np.ndarray, np.ndarray]:
-    """``max(0, l·n)`` and ``max(0, v·r)^f`` (0 where ``l·n <= 0``) for unit vectors."""
-    ln = _dot(l, n)
-    r = 2.0 * ln[..., None] * n - l
-    vr = np.maximum(_dot(v, r), 0.0)
-    specular = np.where(ln > 0.0, vr**shininess, 0.0)
-    return np.maximum(ln, 0.0), specular
+def _rows(x: np.ndarray) -> np.ndarray:
+    """One vector (3,) as it is, rows (N, 3) as component rows (3, N)."""
+    return x if x.ndim == 1 else np.ascontiguousarray(x.T)
 
 
 def _channels(x: Any, name: str, high: float = np.inf) -> np.ndarray:
@@ -190,8 +188,13 @@ def phong_intensity(
         ]
     }
     shininess = check_scalar(shininess, "shininess", low=0.0)
-    diffuse, specular = _lambert_and_specular(n, l, v, shininess)
-    rows = diffuse.shape
+    if n.ndim == l.ndim == v.ndim == 1:
+        diffuse, specular = lambert_and_highlight(n, l, v, shininess)
+    else:
+        # Single vectors become one column that broadcasts against the rows.
+        columns = [_rows(x) if x.ndim == 2 else x[:, None] for x in (n, l, v)]
+        diffuse, specular = lambert_and_highlight(*columns, shininess)
+    rows = np.broadcast_shapes(n.shape[:-1], l.shape[:-1])  # the points that f_att may list
     f_att = check_range(check_array(f_att, "f_att", [(), rows]), "f_att", 0.0, 1.0)
     if any(t.ndim for t in terms.values()):
         diffuse, specular, f_att = diffuse[..., None], specular[..., None], f_att[..., None]
@@ -393,19 +396,31 @@ def shade(
     """
     points = check_array(points, "points", ("N", 3))
     normals = check_array(normals, "normals", (points.shape[0], 3))
-    # The work is done on component rows, shape (3, N): each of x, y and z is
-    # one contiguous array, which numpy runs through far faster than the
-    # stride-3 columns of an (N, 3) array.
-    unit = _unit(np.ascontiguousarray(normals.T), "normals")
-    eye = check_vector(eye, "eye", 3)
-    lights = _check_lighting(lights, material)
-    return np.ascontiguousarray(
-        _shade(np.ascontiguousarray(points.T), unit, eye, lights, material).T
-    )
+    rgb = shade_rows(_rows(points), _rows(normals), eye, lights, material)
+    return np.ascontiguousarray(rgb.T)
 
 
-def _check_lighting(lights: Light | Sequence[Light], material: Material) -> list[Light]:
-    """The ``lights`` and ``material`` arguments of :func:`shade`, checked; lights as a list."""
+def check_lighting(lights: Light | Sequence[Light], material: Material) -> list[Light]:
+    """Check the ``lights`` and ``material`` arguments of :func:`shade`; the lights as a list.
+
+    What :func:`shade` and :func:`graphics.render.render` check first, so a
+    caller that lights many batches can check once.
+
+    Raises
+    ------
+    ValueError
+        If ``lights`` is not a :class:`Light` or a sequence of them (a ``str``
+        is not), or ``material`` is not a :class:`Material`.
+
+    Examples
+    --------
+    >>> len(check_lighting(Light([0, 0, 1]), Material()))
+    1
+    >>> check_lighting("lamp", Material())
+    Traceback (most recent call last):
+        ...
+    ValueError: lights must be a Light or a sequence of Lights; got str
+    """
     if isinstance(lights, Light):
         lights = [lights]
     # A str is a Sequence too, of one-letter strs: say what came, not its first letter.
@@ -422,66 +437,141 @@ def _check_lighting(lights: Light | Sequence[Light], material: Material) -> list
     return lights
 
 
-# --- The shading kernel, on component rows -------------------------------------------
+# --- The lighting kernel, on component rows ----------------------------------------
 #
-# Callers that have validated their arguments once (shade above, and
-# graphics.render for every pixel of an image) hand over points and unit
-# normals as component rows, shape (3, N). A zero vector is still caught: the
-# lengths are needed anyway, and only when one is zero are the checks of
-# graphics._checks run, to raise their message.
+# One kernel does the lighting of phong_intensity, shade and graphics.render:
+# lambert_and_highlight below. Vectors are component rows, shape (3, N) (see
+# graphics._geometry): each of x, y and z is one contiguous array, which
+# numpy runs through far faster than the stride-3 columns of an (N, 3) array.
 
 _TINY = np.finfo(np.float64).tiny
 
 
-def _dot3(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Dot products of the columns of two (3, N) arrays.
+def lambert_and_highlight(
+    n: np.ndarray,
+    l: np.ndarray,  # noqa: E741 - the lecture's name
+    v: np.ndarray,
+    shininess: float,
+) -> tuple[np.ndarray, np.ndarray]:
+    """The two factors of the Phong model: ``max(0, l·n)`` and ``max(0, v·r)^f``.
 
-    Summed as ``(x + z) + y``: the order numpy's einsum takes over the last
-    axis of contiguous (N, 3) arrays, which the row-wise versions of this code
-    (and :func:`phong_intensity`) use, so that the results are bit for bit
-    theirs.
+    With ``r = 2 (n·l) n - l`` (:func:`reflect`), and the highlight 0 where
+    ``l·n <= 0`` (a light behind the surface gives nothing). The vectors are
+    unit vectors as component rows: ``n[0]`` holds the x of every normal.
+    This is the lighting kernel :func:`phong_intensity`, :func:`shade` and
+    :func:`graphics.render.render` share; nothing is checked here.
+
+    Parameters
+    ----------
+    n, l, v : numpy.ndarray, shape (3, N) or (3,)
+        Unit normals, unit directions towards the light and towards the
+        viewer; broadcast against each other.
+    shininess : float
+        The specular exponent, at least 0.
+
+    Returns
+    -------
+    diffuse, specular : numpy.ndarray, shape (N,) or ()
+        ``max(0, l·n)`` and the highlight factor.
+
+    Examples
+    --------
+    Light from 60 degrees, seen from the mirror direction:
+
+    >>> s = np.sqrt(3) / 2
+    >>> n, l, v = np.array([0.0, 0, 1]), np.array([s, 0, 0.5]), np.array([-s, 0, 0.5])
+    >>> diffuse, specular = lambert_and_highlight(n, l, v, 8.0)
+    >>> float(diffuse), float(specular)
+    (0.5, 1.0)
     """
-    return a[0] * b[0] + a[2] * b[2] + a[1] * b[1]
+    ln = dot_columns(l, n)
+    r = (2.0 * ln) * n
+    r -= l
+    vr = np.maximum(dot_columns(v, r), 0.0)
+    # The power is the costliest operation of the model, so it is taken only
+    # where it can be non-zero: on the lit side, and where v·r > 0 unless
+    # f = 0 (then 0^0 = 1).
+    lit = ln > 0.0
+    where = lit & (vr > 0.0) if shininess > 0.0 else np.broadcast_to(lit, vr.shape)
+    specular = np.zeros(vr.shape)
+    specular[where] = vr[where] ** shininess
+    return np.maximum(ln, 0.0), specular
 
 
 def _unit(v: np.ndarray, name: str) -> np.ndarray:
     """The columns of ``v``, shape (3, N), scaled to unit length; a zero one raises.
 
-    The same values and message as :func:`graphics._checks.normalize` on
-    ``v.T``: its norm sums ``(x + y) + z``, as here.
+    The message of :func:`graphics._checks.normalize` on ``v.T``.
     """
-    length = np.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
+    length = np.sqrt(dot_columns(v, v))
     if not np.all(length > _TINY):
         normalize(v.T, name)  # raises, naming the first zero vector
     return v / length
 
 
-_CHUNK = 2**13
-
-
-def _shade(
-    points: np.ndarray,
-    normals: np.ndarray,
-    eye: np.ndarray,
-    lights: list[Light],
+def shade_rows(
+    points: ArrayLike,
+    normals: ArrayLike,
+    eye: ArrayLike,
+    lights: Light | Sequence[Light],
     material: Material,
 ) -> np.ndarray:
-    """:func:`shade` on checked component rows: points and unit normals (3, N); RGB (3, N).
+    """:func:`shade` on component rows: points and normals (3, N) in, RGB (3, N) out.
 
-    Raises the errors of :func:`shade` if a point lies on the eye or on a light.
+    The layout :mod:`graphics.render` keeps its fragments in; the same
+    checks, the same kernel and the same values as :func:`shade`.
+
+    Parameters
+    ----------
+    points : array_like, shape (3, N)
+        Surface points, world space, as component rows.
+    normals : array_like, shape (3, N)
+        Their normals (normalized inside; non-zero), as component rows.
+    eye : array_like, shape (3,)
+        The viewer's position.
+    lights : Light or sequence of Light
+        The lights.
+    material : Material
+        The surface's material.
+
+    Returns
+    -------
+    numpy.ndarray, shape (3, N)
+        RGB colours in [0, 1], row 0 red.
+
+    Raises
+    ------
+    ValueError
+        As :func:`shade`.
+
+    Examples
+    --------
+    >>> light = Light([0.0, 0.0, 2.0], ambient=0.0)
+    >>> material = Material(ka=0.0, kd=[0.5, 0.0, 0.0], ks=0.25)
+    >>> shade_rows([[0.0], [0.0], [0.0]], [[0.0], [0.0], [1.0]], [0.0, 0.0, 5.0], light, material)
+    array([[0.75],
+           [0.25],
+           [0.25]])
     """
+    points = check_array(points, "points", (3, "N"))
+    unit = _unit(check_array(normals, "normals", (3, points.shape[1])), "normals")
+    eye = check_vector(eye, "eye", 3)
+    lights = check_lighting(lights, material)
     out = np.empty(points.shape)
     # Chunks small enough for the temporaries to stay in cache: each term is
     # a cheap pass over the points, so memory traffic sets the time.
     for start in range(0, points.shape[1], _CHUNK):
         rows = slice(start, start + _CHUNK)
-        chunk = points[:, rows], normals[:, rows], eye, lights, material, out[:, rows]
+        chunk = points[:, rows], unit[:, rows], eye, lights, material, out[:, rows]
         if not _shade_chunk(*chunk):
             # Raises shade()'s message, with the index among all the points;
             # it finds the same zero lengths, so the line after is a safeguard.
             _check_distances(points, eye, lights)
             _shade_chunk(*chunk, checked=False)
     return out
+
+
+_CHUNK = 2**13
 
 
 def _check_distances(points: np.ndarray, eye: np.ndarray, lights: list[Light]) -> None:
@@ -505,24 +595,20 @@ def _shade_chunk(
     With ``checked=False`` zero distances are not looked for.
     """
     view = eye[:, None] - points
-    length = np.sqrt(_dot3(view, view))
+    length = np.sqrt(dot_columns(view, view))
     if checked and not np.all(length > _TINY):
         return False
     view /= length
     out[:] = material.ke[:, None]
     for light in lights:
         to_light = light.position[:, None] - points
-        distance = np.sqrt(_dot3(to_light, to_light))
+        distance = np.sqrt(dot_columns(to_light, to_light))
         if checked and not np.all(distance > _TINY):
             return False
         to_light /= distance
-        ln = _dot3(to_light, normals)
-        # r = 2 (n·l) n - l, the reflection of l (see reflect).
-        r = (2.0 * ln) * normals
-        r -= to_light
-        vr = np.maximum(_dot3(view, r), 0.0)
-        lit = (light.diffuse * material.kd)[:, None] * np.maximum(ln, 0.0)
-        lit += (light.specular * material.ks)[:, None] * _highlight(ln, vr, material.shininess)
+        diffuse, specular = lambert_and_highlight(normals, to_light, view, material.shininess)
+        lit = (light.diffuse * material.kd)[:, None] * diffuse
+        lit += (light.specular * material.ks)[:, None] * specular
         c, linear, quadratic = light.attenuation
         if linear or quadratic:
             lit *= _attenuation(distance, c, linear, quadratic)
@@ -534,18 +620,3 @@ def _shade_chunk(
         out += lit
     np.clip(out, 0.0, 1.0, out=out)
     return True
-
-
-def _highlight(ln: np.ndarray, vr: np.ndarray, shininess: float) -> np.ndarray:
-    """``max(0, v·r)^f`` where ``l·n > 0``, else 0 (see :func:`_lambert_and_specular`).
-
-    The power is the costliest operation of the model, so it is taken only
-    where it can be non-zero: on the lit side, and where ``v·r > 0`` unless
-    ``f = 0`` (then ``0^0 = 1``).
-    """
-    specular = np.zeros(ln.shape)
-    where = ln > 0.0
-    if shininess > 0.0:
-        where &= vr > 0.0
-    specular[where] = vr[where] ** shininess
-    return specular

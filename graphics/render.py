@@ -23,11 +23,13 @@ the order of the lecture:
    the test on what is actually drawn, so it stays right after clipping and
    for any projection; for a perspective camera it agrees with
    :func:`graphics.shading.backface_mask`.)
-5. **Rasterize** (:func:`rasterize`): every pixel centre inside a triangle
-   becomes a fragment with its barycentric weights.
+5. **Rasterize** (:func:`graphics.rasterization.fill_triangles`, the
+   vectorized :func:`graphics.rasterization.fill_triangle`): every pixel
+   centre inside a triangle becomes a fragment with its barycentric weights.
 6. **Z-buffer**: per pixel the fragment of smallest depth wins.
 7. **Shade** only the winning fragments (deferred shading), with
-   :func:`graphics.illumination.shade`: ``"flat"`` lights each face once at its
+   :func:`graphics.illumination.shade_rows` (:func:`graphics.illumination.shade`
+   on component rows): ``"flat"`` lights each face once at its
    centroid with its face normal, ``"gouraud"`` lights the vertices and
    interpolates the colours, ``"phong"`` interpolates world positions and
    normals and lights every pixel. A texture multiplies the ambient, diffuse
@@ -52,9 +54,9 @@ from __future__ import annotations
 
 import dataclasses
 from collections.abc import Sequence
-from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from graphics._checks import (
     check_array,
@@ -66,30 +68,19 @@ from graphics._checks import (
     check_range,
     check_vector,
 )
+from graphics._geometry import dot_columns, mix, mix_rows, twice_area
 from graphics.camera import ndc_to_pixel
-from graphics.illumination import Light, Material, _check_lighting, _dot3, _shade, _unit
+from graphics.illumination import Light, Material, check_lighting, shade_rows
+from graphics.rasterization import fill_triangles_rows
 from graphics.shading import face_normals, vertex_normals
 from graphics.textures import sample_bilinear
 
 SHADINGS = ("flat", "gouraud", "phong")
 
-# Square tiles of at most this many pixels a side: a big triangle is split into
-# tiles so that no batch of candidate pixels is larger than needed.
-_TILE = 32
-# The candidate-pixel batch size (pixels x triangles). Small, so that a
-# batch's arrays (64 KiB each) stay in cache and are recycled by the memory
-# allocator; big batches cost more in fresh pages from the system than they
-# save in numpy calls.
-_BATCH = 1 << 13
-# Bounding-box sides are rounded up to one of these, so that triangles of similar
-# size share one broadcast grid at a small waste.
-_SIDES = np.array([1, 2, 3, 4, 6, 8, 12, 16, 24, 32])
-
-
 # --- Viewport ----------------------------------------------------------------
 
 
-def viewport(ndc: Any, width: int, height: int) -> np.ndarray:
+def viewport(ndc: ArrayLike, width: int, height: int) -> np.ndarray:
     """Window coordinates ``(x, y, depth)`` of points in normalized device coordinates.
 
     ``x`` and ``y`` are :func:`graphics.camera.ndc_to_pixel`: ``x = (x_ndc + 1)
@@ -129,7 +120,9 @@ def viewport(ndc: Any, width: int, height: int) -> np.ndarray:
 # --- Near-plane clipping -------------------------------------------------------
 
 
-def clip_near(clip: Any, faces: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+def clip_near(
+    clip: ArrayLike, faces: ArrayLike
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Cut triangles against the near plane ``z = -w`` of clip space.
 
     A vertex is kept when ``z + w >= 0``. A triangle with all three vertices
@@ -251,238 +244,6 @@ def _carry(values: np.ndarray, sources: np.ndarray, t: np.ndarray) -> np.ndarray
     return a + tt * (b - a)
 
 
-# --- Rasterization -----------------------------------------------------------
-
-
-def rasterize(triangles: Any, width: int, height: int) -> tuple[np.ndarray, ...]:
-    """Every pixel centre covered by each of a set of window-space triangles.
-
-    Pixel ``(x, y)`` is covered when its centre, the point ``(x, y)``, is
-    inside the triangle: all three edge functions are positive, or zero on a
-    *top* or *left* edge (the top-left rule, Direct3D's and OpenGL's), so a
-    pixel on an edge shared by two triangles is drawn by exactly one of them.
-    Each edge function is evaluated from the edge's endpoints in one fixed
-    order whichever triangle it belongs to, so the shared edge gives exactly
-    opposite values in the two triangles and the rule is never undone by
-    rounding. Triangles of either winding are drawn; zero-area ones cover
-    nothing.
-
-    All triangles are rasterized together with numpy: each triangle's bounding
-    box (cut to the window, and into tiles of at most 32 x 32 for big ones) is
-    a grid of candidate pixels; triangles with boxes of similar size share one
-    broadcast grid, and the edge functions keep the candidates inside.
-
-    Parameters
-    ----------
-    triangles : array_like, shape (T, 3, 2)
-        Vertex ``(x, y)`` window coordinates of each triangle (y down).
-    width, height : int
-        The window size in pixels, at least 1.
-
-    Returns
-    -------
-    pixels : numpy.ndarray of int64, shape (K, 2)
-        ``(x, y)`` of each fragment, grouped by the size of the triangles'
-        boxes rather than in any order useful to a caller.
-    triangle : numpy.ndarray of int64, shape (K,)
-        Which triangle it belongs to.
-    bary : numpy.ndarray, shape (K, 3)
-        Its barycentric weights (screen space) for the triangle's vertices.
-
-    Raises
-    ------
-    ValueError
-        If ``triangles`` is not (T, 3, 2) and finite, or a size is not a
-        positive integer.
-
-    Examples
-    --------
-    Two triangles tiling a 4 x 4 image along its diagonal: every pixel is
-    drawn once. The pixels on the diagonal belong to triangle 0, for which it
-    is a left edge; for triangle 1 it is a right edge.
-
-    >>> square = [[[-0.5, -0.5], [3.5, 3.5], [3.5, -0.5]],
-    ...           [[-0.5, -0.5], [-0.5, 3.5], [3.5, 3.5]]]
-    >>> pixels, triangle, bary = rasterize(square, 4, 4)
-    >>> owner = np.full((4, 4), -1)
-    >>> owner[pixels[:, 1], pixels[:, 0]] = triangle
-    >>> owner
-    array([[0, 0, 0, 0],
-           [1, 0, 0, 0],
-           [1, 1, 0, 0],
-           [1, 1, 1, 0]])
-    >>> bary[0]  # pixel (0, 0): on edge 0-1, an eighth of the way along
-    array([0.875, 0.125, 0.   ])
-    """
-    tri = check_array(triangles, "triangles", ("T", 3, 2))
-    w = check_int(width, "width", low=1)
-    h = check_int(height, "height", low=1)
-    pixel, which, bary = _rasterize(tri[..., 0].T.copy(), tri[..., 1].T.copy(), w, h)
-    py, px = np.divmod(pixel, w)
-    return np.stack([px, py], axis=1), which, np.ascontiguousarray(bary.T)
-
-
-# Inside the pipeline, per-triangle and per-fragment data are *component
-# rows*: x of shape (3, T) holds the x of corner 0 of every triangle in row 0,
-# and so on. Each row is one contiguous array, which numpy runs through far
-# faster than the stride-3 columns of a (T, 3) array. Results are the same,
-# bit for bit: every number is computed by the same operations in the same
-# order as before.
-
-
-def _twice_area(x: np.ndarray, y: np.ndarray) -> np.ndarray:
-    """Twice the signed window-space area of triangles (3, T); negative if counter-clockwise.
-
-    (Counter-clockwise on screen, whose y axis points down.)
-    """
-    return (x[1] - x[0]) * (y[2] - y[0]) - (x[2] - x[0]) * (y[1] - y[0])
-
-
-def _rasterize(
-    x: np.ndarray, y: np.ndarray, width: int, height: int
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """:func:`rasterize` of corners given as component rows ``x``, ``y`` (3, T).
-
-    Returns the fragments' pixels as linear indices ``y * width + x``, their
-    triangles, and their barycentric weights as component rows (3, K).
-    """
-    area = _twice_area(x, y)
-    # Draw clockwise ones as if their last two vertices were swapped, so that
-    # one inside test fits all; the weights are swapped back at the end.
-    swapped = area > 0
-    any_swapped = bool(swapped.any())
-    if any_swapped:
-        x = np.where(swapped, x[[0, 2, 1]], x)
-        y = np.where(swapped, y[[0, 2, 1]], y)
-
-    x0 = np.maximum(np.ceil(_least(x)), 0)
-    x1 = np.minimum(np.floor(_most(x)), width - 1)
-    y0 = np.maximum(np.ceil(_least(y)), 0)
-    y1 = np.minimum(np.floor(_most(y)), height - 1)
-    live = np.flatnonzero((area != 0) & (x0 <= x1) & (y0 <= y1))
-    job_tri, jx0, jx1, jy0, jy1 = _tiles(live, x0[live], x1[live], y0[live], y1[live])
-    if len(job_tri) == 0:
-        return np.zeros(0, np.int64), np.zeros(0, np.int64), np.zeros((3, 0))
-    edges = _edges(x, y)
-
-    side_x = _SIDES[np.searchsorted(_SIDES, jx1 - jx0 + 1)]
-    side_y = _SIDES[np.searchsorted(_SIDES, jy1 - jy0 + 1)]
-    group = side_y * (_SIDES[-1] + 1) + side_x
-    by_group = np.argsort(group, kind="stable")
-    # Jobs sorted by group once, so that each batch below is a slice, not a gather.
-    jobs = np.take(np.stack([job_tri, jx0, jx1, jy0, jy1]), by_group, axis=1)
-    side_x, side_y = side_x[by_group], side_y[by_group]
-    starts = np.flatnonzero(np.r_[True, np.diff(group[by_group]) != 0])
-    found = []
-    for start, stop in zip(starts, np.r_[starts[1:], len(by_group)], strict=True):
-        gw, gh = int(side_x[start]), int(side_y[start])
-        step = max(1, _BATCH // (gw * gh))
-        for k in range(start, stop, step):
-            found.append(_cover(edges, *jobs[:, k : min(k + step, stop)], gw, gh, width))
-    pixel, which, f = (np.concatenate(part, axis=-1) for part in zip(*found, strict=True))
-    bary = f
-    bary /= f[0] + f[1] + f[2]
-    if any_swapped:
-        flip = swapped[which]
-        bary[1], bary[2] = np.where(flip, bary[2], bary[1]), np.where(flip, bary[1], bary[2])
-    return pixel, which, bary
-
-
-def _least(a: np.ndarray) -> np.ndarray:
-    return np.minimum(np.minimum(a[0], a[1]), a[2])
-
-
-def _most(a: np.ndarray) -> np.ndarray:
-    return np.maximum(np.maximum(a[0], a[1]), a[2])
-
-
-def _tiles(tri: np.ndarray, x0: np.ndarray, x1: np.ndarray, y0: np.ndarray, y1: np.ndarray):
-    """Cut each bounding box into tiles of at most ``_TILE`` pixels a side."""
-    nx = ((x1 - x0) // _TILE + 1).astype(np.int64)
-    ny = ((y1 - y0) // _TILE + 1).astype(np.int64)
-    if np.all(nx == 1) and np.all(ny == 1):  # no big triangle: each box is one tile
-        return (tri, *(a.astype(np.int64) for a in (x0, x1, y0, y1)))
-    per = nx * ny
-    owner = np.repeat(np.arange(len(tri)), per)
-    # Position of each tile within its own box, counted row by row.
-    rank = np.arange(per.sum()) - np.repeat(np.cumsum(per) - per, per)
-    tx, ty = rank % nx[owner], rank // nx[owner]
-    jx0 = x0[owner] + tx * _TILE
-    jy0 = y0[owner] + ty * _TILE
-    jx1 = np.minimum(jx0 + _TILE - 1, x1[owner])
-    jy1 = np.minimum(jy0 + _TILE - 1, y1[owner])
-    as_int = [a.astype(np.int64) for a in (jx0, jx1, jy0, jy1)]
-    return (tri[owner], *as_int)
-
-
-def _edges(x: np.ndarray, y: np.ndarray) -> np.ndarray:
-    """Per edge and triangle, rows (3, T): start point, direction and inside threshold.
-
-    Edge ``i`` runs from vertex ``i + 1`` to ``i + 2`` and its function is
-    positive on the side of vertex ``i`` (for a counter-clockwise triangle on
-    screen). It is measured from the endpoint that comes first in (y, x)
-    order, whichever end that is, so that two triangles sharing the edge get
-    exactly opposite values (their directions are exact negatives, their
-    start point the same). A pixel passes the edge when the function is at least
-    the threshold: 0 on a top or left edge, else the smallest positive double,
-    so that ``f >= threshold`` is ``f > 0`` there.
-    """
-    ax, ay = x[[1, 2, 0]], y[[1, 2, 0]]
-    bx, by = x[[2, 0, 1]], y[[2, 0, 1]]
-    a_first = (ay < by) | ((ay == by) & (ax < bx))
-    start_x, start_y = np.where(a_first, ax, bx), np.where(a_first, ay, by)
-    dx, dy = bx - ax, by - ay
-    # Counter-clockwise on screen with y down, the left edges run downwards
-    # and the top edges run right to left.
-    top_left = (dy > 0) | ((dy == 0) & (dx < 0))
-    threshold = np.where(top_left, 0.0, np.nextafter(0.0, 1.0))
-    # One (5, 3, T) array, so that a batch of jobs gathers all five at once.
-    return np.stack([start_x, start_y, dx, dy, threshold])
-
-
-def _cover(
-    edges: np.ndarray, which, x0, x1, y0, y1, gw: int, gh: int, width: int
-) -> tuple[np.ndarray, ...]:
-    """Fragments of the jobs ``which`` whose boxes fit a ``gh x gw`` grid.
-
-    Returns the linear pixel index ``y * width + x`` and triangle of each, and
-    the three edge functions as rows (3, k); job by job, and row by row
-    within each.
-    """
-    n = len(which)
-    start_x, start_y, dx, dy, threshold = np.take(edges, which, axis=2)  # each (3, n)
-    # The grid is laid out (gh, gw, n), jobs last: every numpy loop then runs
-    # over the many jobs rather than over the few pixels of a box side.
-    px = (x0 + np.arange(gw)[:, None]).astype(np.float64)  # (gw, n)
-    py = (y0 + np.arange(gh)[:, None]).astype(np.float64)  # (gh, n)
-    # The grid is rounded up from the box: its extra columns and rows are
-    # made NaN, which fails every comparison below, so no box mask is needed.
-    px[px > x1] = np.nan
-    py[py > y1] = np.nan
-    # The edge function is separable: a column term minus a row term (the
-    # three edges' at once), broadcast to the grid by one subtraction each.
-    columns = dy[:, None, :] * (px - start_x[:, None, :])  # (3, gw, n)
-    rows = dx[:, None, :] * (py - start_y[:, None, :])  # (3, gh, n)
-    inside = None
-    values = []
-    for i in range(3):
-        f = columns[i][None, :, :] - rows[i][:, None, :]
-        passed = f >= threshold[i]
-        if inside is None:
-            inside = passed
-        else:
-            inside &= passed
-        values.append(f.reshape(-1))
-    # Listed job by job, row by row, as rasterize() has always listed them.
-    hits = np.flatnonzero(inside.transpose(2, 0, 1))
-    job, cell = np.divmod(hits, gh * gw)
-    at = cell * n + job  # the same cells in the (gh, gw, n) layout
-    # Pixel index: the job's corner plus the cell's offset, y * width + x.
-    iy, ix = np.divmod(np.arange(gh * gw), gw)
-    pixel = (y0 * width + x0)[job] + (iy * width + ix)[cell]
-    return pixel, which[job], np.stack([v[at] for v in values])
-
-
 # --- The pipeline --------------------------------------------------------------
 
 
@@ -526,7 +287,9 @@ def _vertex_normals(world: np.ndarray, f: np.ndarray) -> np.ndarray:
     return normals
 
 
-def _check_transform(model: Any, view: Any, projection: Any) -> tuple[np.ndarray, ...]:
+def _check_transform(
+    model: ArrayLike, view: ArrayLike, projection: ArrayLike
+) -> tuple[np.ndarray, ...]:
     return (
         check_matrix(model, "model", 4),
         check_matrix(view, "view", 4),
@@ -555,16 +318,16 @@ def _visible(
         tri_faces, parent = tri_faces[good], parent[good]
     safe_w = np.where(w > 0, w, 1.0)  # the others belong to no triangle left
     window = viewport(clip[:, :3] / safe_w[:, None], width, height)
-    # Per-triangle data from here on are component rows (see _twice_area).
+    # Per-triangle data from here on are component rows (see graphics._geometry).
     corners = np.ascontiguousarray(tri_faces.T)  # (3, T) vertex indices
     x, y = window[:, 0][corners], window[:, 1][corners]
-    front = _twice_area(x, y) < 0  # counter-clockwise on screen
+    front = twice_area(x[0], y[0], x[1], y[1], x[2], y[2]) < 0  # counter-clockwise on screen
     corners, parent = corners[:, front], parent[front]
 
-    pixel, tri, bary = _rasterize(x[:, front], y[:, front], width, height)
+    pixel, tri, bary = fill_triangles_rows(x[:, front], y[:, front], width, height)
     # (np.take along an axis gathers far faster than fancy indexing does.)
     corners = np.take(corners, tri, axis=1)  # (3, K): the fragments' triangles from here on
-    depth = _dot3(bary, window[:, 2][corners])
+    depth = dot_columns(bary, window[:, 2][corners])
     face = parent[tri]
     keep = depth <= 1.0  # beyond the far plane
     if not keep.all():
@@ -617,12 +380,12 @@ def _nearest(
 
 
 def face_buffer(
-    vertices: Any,
-    faces: Any,
+    vertices: ArrayLike,
+    faces: ArrayLike,
     *,
-    model: Any,
-    view: Any,
-    projection: Any,
+    model: ArrayLike,
+    view: ArrayLike,
+    projection: ArrayLike,
     width: int,
     height: int,
 ) -> tuple[np.ndarray, np.ndarray]:
@@ -703,20 +466,20 @@ def _to_world(v: np.ndarray, f: np.ndarray, model: np.ndarray) -> tuple[np.ndarr
 
 
 def render(
-    vertices: Any,
-    faces: Any,
+    vertices: ArrayLike,
+    faces: ArrayLike,
     *,
-    model: Any,
-    view: Any,
-    projection: Any,
+    model: ArrayLike,
+    view: ArrayLike,
+    projection: ArrayLike,
     width: int,
     height: int,
     lights: Light | Sequence[Light],
     material: Material,
     shading: str = "phong",
-    texture: Any = None,
-    uv: Any = None,
-    background: Any = (0.0, 0.0, 0.0),
+    texture: ArrayLike = None,
+    uv: ArrayLike = None,
+    background: ArrayLike = (0.0, 0.0, 0.0),
 ) -> np.ndarray:
     """Draw a lit triangle mesh: transform, clip, cull, z-buffer, shade.
 
@@ -802,13 +565,56 @@ def render(
            [0. , 0.2, 0.2, 0. ],
            [0. , 0. , 0. , 0. ]])
     """
+    # The arguments, all checked before anything is drawn.
     v = check_points(vertices, "vertices", 3)
     f = check_faces(faces, len(v))
     model, view, projection = _check_transform(model, view, projection)
     w = check_int(width, "width", low=1)
     h = check_int(height, "height", low=1)
     check_choice(shading, "shading", SHADINGS)
-    checked_lights = _check_lighting(lights, material)
+    lights = check_lighting(lights, material)
+    tex, coords = _check_texture(texture, uv, len(v), len(f))
+    back = check_range(check_vector(background, "background", 3), "background", 0.0, 1.0)
+    if abs(np.linalg.det(view)) < 1e-12:
+        raise ValueError("view must be invertible; got a singular matrix")
+
+    # 1. Model to world, where the lighting happens. Normals come first: a
+    # zero-area face has none and raises, even if unseen.
+    world, f = _to_world(v, f, model)
+    normals = face_normals(world, f) if shading == "flat" else _vertex_normals(world, f)
+    eye = np.linalg.solve(view, [0.0, 0.0, 0.0, 1.0])
+    eye = eye[:3] / eye[3]
+
+    # 2.-6. Clip, divide, cull, rasterize and depth-test: the visible fragments.
+    frags = _visible(world, f, view, projection, w, h)
+
+    # 7. Shade the visible fragments only, over the background.
+    # (np.zeros gets memory the system has zeroed already, so the usual black
+    # background costs no pass over the image.)
+    image = np.zeros((h * w, 3))
+    if back.any():
+        image[:] = back
+    if len(frags.pixel) == 0:
+        return image.reshape(h, w, 3)
+    if tex is None:
+        (color,) = _light(shading, world, f, normals, frags, eye, lights, [material])
+    else:
+        # The texture tints the ambient, diffuse and emitted light; the
+        # specular highlight, lit apart, is added on top.
+        matte = dataclasses.replace(material, ks=0.0)
+        gloss = dataclasses.replace(material, ka=0.0, kd=0.0, ke=0.0)
+        lit, highlight = _light(shading, world, f, normals, frags, eye, lights, [matte, gloss])
+        texel = sample_bilinear(tex, _uv_at_fragments(coords, f, model, frags))
+        color = texel.T * lit + highlight
+    # Interpolated colours may stray past 1 by a rounding error.
+    image[frags.pixel] = np.clip(color, 0.0, 1.0, out=color).T
+    return image.reshape(h, w, 3)
+
+
+def _check_texture(
+    texture: ArrayLike | None, uv: ArrayLike | None, n_vertices: int, n_faces: int
+) -> tuple[np.ndarray | None, np.ndarray | None]:
+    """The ``texture`` and ``uv`` arguments of :func:`render`, checked."""
     if texture is not None and uv is None:
         raise ValueError("uv must be given with texture, shape (V, 2); got None")
     tex = None
@@ -816,73 +622,53 @@ def render(
         tex = check_range(check_array(texture, "texture", ("h", "w", 3)), "texture", 0.0, 1.0)
         if tex.shape[0] == 0 or tex.shape[1] == 0:
             raise ValueError(f"texture must have at least one texel; got shape {tex.shape}")
-    coords = None if uv is None else check_array(uv, "uv", [(len(v), 2), (len(f), 3, 2)])
-    back = check_range(check_vector(background, "background", 3), "background", 0.0, 1.0)
-    if abs(np.linalg.det(view)) < 1e-12:
-        raise ValueError("view must be invertible; got a singular matrix")
+    coords = None if uv is None else check_array(uv, "uv", [(n_vertices, 2), (n_faces, 3, 2)])
+    return tex, coords
 
-    world, f = _to_world(v, f, model)
-    # Normals first: a zero-area face has none and raises, even if unseen.
-    normals = face_normals(world, f) if shading == "flat" else _vertex_normals(world, f)
-    eye = np.linalg.solve(view, [0.0, 0.0, 0.0, 1.0])
-    eye = eye[:3] / eye[3]
-    frags = _visible(world, f, view, projection, w, h)
-    # np.zeros gets memory the system has zeroed already, so the usual black
-    # background costs no pass over the image.
-    image = np.zeros((h * w, 3))
-    if back.any():
-        image[:] = back
-    if len(frags.pixel) == 0:
-        return image.reshape(h, w, 3)
 
-    # Without a texture one shade() call lights everything; with one, the
-    # specular part is lit separately so that the texture does not tint it.
-    if tex is None:
-        parts = [material]
-    else:
-        parts = [
-            dataclasses.replace(material, ks=0.0),
-            dataclasses.replace(material, ka=0.0, kd=0.0, ke=0.0),
-        ]
+def _light(
+    shading: str,
+    world: np.ndarray,
+    faces: np.ndarray,
+    normals: np.ndarray,
+    frags: _Fragments,
+    eye: np.ndarray,
+    lights: list[Light],
+    materials: list[Material],
+) -> list[np.ndarray]:
+    """The colour (3, K) of every visible fragment under each of ``materials``.
 
-    def at_fragments(per_vertex: np.ndarray) -> np.ndarray:
-        """Per-vertex values (V, C) interpolated at the fragments, as rows (C, K)."""
-        return _blend_rows(_vertex_rows(per_vertex, frags), frags.corners, frags.weights)
-
-    def uv_at_fragments() -> np.ndarray:
-        if coords.ndim == 2:
-            return at_fragments(coords).T
-        per_corner = coords[:, ::-1] if np.linalg.det(model[:3, :3]) < 0 else coords
-        values = _corner_values(per_corner, f, frags)  # (K, 3, 2)
-        return _blend(frags.weights[:, :, None], values[:, 0], values[:, 1], values[:, 2])
-
-    # Light as graphics.illumination.shade does, on component rows (3, N), and
-    # with its checks made once here rather than on every call.
-    def lighting(points: np.ndarray, normals: np.ndarray) -> list[np.ndarray]:
-        unit = _unit(normals, "normals")
-        return [_shade(points, unit, eye, checked_lights, m) for m in parts]
-
+    ``"flat"`` lights each visible face once, at its centroid, with its face
+    normal; ``"gouraud"`` lights the vertices and interpolates the colours;
+    ``"phong"`` interpolates positions and normals and lights every fragment.
+    """
     if shading == "flat":
-        # Light each visible face once, at its centroid.
         seen, back_index = np.unique(frags.face, return_inverse=True)
-        centroids = world[f[seen]].mean(axis=1)
-        at_faces = lighting(centroids.T.copy(), normals[seen].T.copy())
-        lit = [colours[:, back_index] for colours in at_faces]
-    elif shading == "gouraud":
-        at_vertices = lighting(world.T.copy(), normals.T.copy())
-        lit = [at_fragments(colours.T) for colours in at_vertices]
-    else:
-        table = _vertex_rows(np.concatenate([world, normals], axis=1), frags)
-        lit = _phong(table, frags, eye, checked_lights, parts)
+        centroids = world[faces[seen]].mean(axis=1)
+        at_faces = [shade_rows(centroids.T, normals[seen].T, eye, lights, m) for m in materials]
+        return [colours[:, back_index] for colours in at_faces]
+    if shading == "gouraud":
+        at_vertices = [shade_rows(world.T, normals.T, eye, lights, m) for m in materials]
+        return [_at_fragments(colours.T, frags) for colours in at_vertices]
+    table = _vertex_rows(np.concatenate([world, normals], axis=1), frags)
+    return _phong(table, frags, eye, lights, materials)
 
-    if tex is None:
-        color = lit[0]
-    else:
-        texel = sample_bilinear(tex, uv_at_fragments())
-        color = texel.T * lit[0] + lit[1]
-    # Interpolated colours may stray past 1 by a rounding error.
-    image[frags.pixel] = np.clip(color, 0.0, 1.0, out=color).T
-    return image.reshape(h, w, 3)
+
+def _at_fragments(per_vertex: np.ndarray, frags: _Fragments) -> np.ndarray:
+    """Per-vertex values (V, C) interpolated at the fragments, as rows (C, K)."""
+    return mix_rows(_vertex_rows(per_vertex, frags), frags.corners, frags.weights)
+
+
+def _uv_at_fragments(
+    coords: np.ndarray, faces: np.ndarray, model: np.ndarray, frags: _Fragments
+) -> np.ndarray:
+    """Texture coordinates (K, 2) at the fragments, per vertex (V, 2) or per corner (F, 3, 2)."""
+    if coords.ndim == 2:
+        return _at_fragments(coords, frags).T
+    # A mirroring model matrix reversed the faces (see _to_world): their corners too.
+    per_corner = coords[:, ::-1] if np.linalg.det(model[:3, :3]) < 0 else coords
+    values = _corner_values(per_corner, faces, frags)  # (K, 3, 2)
+    return mix(frags.weights.T, values.transpose(1, 0, 2))
 
 
 def _vertex_rows(per_vertex: np.ndarray, frags: _Fragments) -> np.ndarray:
@@ -905,47 +691,24 @@ def _phong(
     frags: _Fragments,
     eye: np.ndarray,
     lights: list[Light],
-    parts: list[Material],
+    materials: list[Material],
 ) -> list[np.ndarray]:
-    """Per-pixel lighting, (3, K) for each of ``parts``, from positions and normals (6, V)."""
+    """Per-fragment lighting, (3, K) for each of ``materials``, from positions and normals (6, V).
+
+    Interpolated and lit chunk by chunk (see ``_CHUNK``).
+    """
     count = len(frags.pixel)
     try:
-        lit = [np.empty((3, count)) for _ in parts]
+        lit = [np.empty((3, count)) for _ in materials]
         for start in range(0, count, _CHUNK):
             rows = slice(start, start + _CHUNK)
-            both = _blend_rows(table, frags.corners[:, rows], frags.weights[:, rows])
-            unit = _unit(both[3:], "normals")
-            for out, part in zip(lit, parts, strict=True):
-                out[:, rows] = _shade(both[:3], unit, eye, lights, part)
+            both = mix_rows(table, frags.corners[:, rows], frags.weights[:, rows])
+            for out, material in zip(lit, materials, strict=True):
+                out[:, rows] = shade_rows(both[:3], both[3:], eye, lights, material)
         return lit
     except ValueError:
         pass
-    # Raise what shade() over all the fragments at once raises: its checks in
-    # its order, and the index of the bad one among all.
-    both = _blend_rows(table, frags.corners, frags.weights)
-    unit = _unit(both[3:], "normals")
-    return [_shade(both[:3], unit, eye, lights, part) for part in parts]
-
-
-def _blend(weights: np.ndarray, v0: Any, v1: Any, v2: Any) -> np.ndarray:
-    """``weights[0] v0 + weights[1] v1 + weights[2] v2``, summed in that order.
-
-    The order of :func:`graphics.shading.interpolate`, so the values are its own.
-    """
-    return weights[0] * v0 + weights[1] * v1 + weights[2] * v2
-
-
-def _blend_rows(table: np.ndarray, corners: np.ndarray, weights: np.ndarray) -> np.ndarray:
-    """Rows (C, V) of per-vertex values blended at fragments with corners and weights (3, K).
-
-    :func:`_blend`, gathering and accumulating one corner at a time in place
-    to keep the (C, K) temporaries few.
-    """
-    out = np.take(table, corners[0], axis=1)
-    out *= weights[0]
-    term = np.empty_like(out)
-    for j in (1, 2):
-        np.take(table, corners[j], axis=1, out=term)
-        term *= weights[j]
-        out += term
-    return out
+    # Raise what shading all the fragments at once raises: the index of the
+    # bad one among all, not within its chunk.
+    both = mix_rows(table, frags.corners, frags.weights)
+    return [shade_rows(both[:3], both[3:], eye, lights, material) for material in materials]

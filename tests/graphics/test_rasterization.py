@@ -13,6 +13,8 @@ from hypothesis import strategies as st
 from skimage.draw import circle_perimeter, line, polygon
 from skimage.measure import points_in_poly
 
+from graphics import meshes
+from graphics.polygons import ccw
 from graphics.rasterization import (
     circle_midpoint,
     clip_line,
@@ -20,11 +22,14 @@ from graphics.rasterization import (
     fill_polygon,
     fill_polygon_loop,
     fill_triangle,
+    fill_triangles,
+    fill_triangles_rows,
     line_dda,
     line_midpoint,
     line_midpoint_clipped,
     line_midpoint_loop,
 )
+from tests.graphics.helpers import coverage, inside_strictly, pixel_centres
 
 GRID = range(-4, 5)  # 9 x 9 endpoints: every octant, every slope class
 ALL_LINES = list(itertools.product(GRID, GRID, GRID, GRID))
@@ -637,3 +642,105 @@ def test_fill_triangle_rejects_zero_area():
 def test_fill_triangle_rejects_a_3d_vertex():
     with pytest.raises(ValueError, match=r"b must have shape \(2,\); got \(3,\)"):
         fill_triangle([0, 0], [1, 1, 0], [2, 0], 4, 4)
+
+
+# --- fill_triangles -----------------------------------------------------------
+
+
+@settings(deadline=None, max_examples=50)
+@given(st.integers(0, 2**32 - 1))
+def test_fill_triangles_covers_exactly_the_pixel_centres_inside(seed):
+    rng = np.random.default_rng(seed)
+    width, height = 40, 30
+    corners = rng.uniform([-10, -10], [50, 40], size=(3, 2))
+    pixels, triangle, bary = fill_triangles(corners[None], width, height)
+    got = coverage(pixels, width, height).ravel()
+    inside, undecided = inside_strictly(pixel_centres(width, height), *corners, 1e-9)
+    assert np.all(got <= 1)
+    np.testing.assert_array_equal(got[~undecided] == 1, inside[~undecided])
+    np.testing.assert_array_equal(triangle, 0)
+    # the weights reproduce the pixel centre
+    np.testing.assert_allclose(bary @ corners, pixels, atol=1e-9)
+    assert np.all(bary >= -1e-12)
+
+
+def test_fill_triangles_draws_both_windings_alike():
+    rng = np.random.default_rng(0)
+    corners = rng.uniform(0, 32, size=(20, 3, 2))
+    a, _, _ = fill_triangles(corners, 32, 32)
+    b, _, _ = fill_triangles(corners[:, ::-1], 32, 32)
+    np.testing.assert_array_equal(coverage(a, 32, 32), coverage(b, 32, 32))
+
+
+@pytest.mark.parametrize("jitter", ["float", "integer"])
+def test_fill_triangles_shares_edges_so_a_jittered_grid_covers_every_pixel_once(jitter):
+    # integer vertices put many edges exactly through pixel centres, where only
+    # the top-left rule decides; float ones test edges that pass very close
+    rng = np.random.default_rng(0)
+    vertices, faces = meshes.plane(1.0, 10)
+    window = vertices[:, :2] * 100 + 50.0  # a square from 0 to 100, grid step 10
+    interior = np.all((window > 1) & (window < 99), axis=1)
+    offsets = rng.uniform(-4, 4, size=(interior.sum(), 2))
+    window[interior] += np.round(offsets) if jitter == "integer" else offsets
+    pixels, _, _ = fill_triangles(window[faces], 101, 101)
+    count = coverage(pixels, 101, 101)
+    assert np.all(count[0:100, 0:100] == 1)
+    assert count[100].sum() == 0 and count[:, 100].sum() == 0  # bottom and right edges
+
+
+def test_fill_triangles_tiles_big_triangles_without_seams():
+    big = np.array([[[-500.0, -300.0], [900.0, 10.0], [20.0, 700.0]]])
+    pixels, _, _ = fill_triangles(big, 200, 150)
+    inside, undecided = inside_strictly(pixel_centres(200, 150), *big[0], 1e-9)
+    got = coverage(pixels, 200, 150).ravel()
+    assert np.all(got <= 1)
+    np.testing.assert_array_equal(got[~undecided] == 1, inside[~undecided])
+
+
+def test_fill_triangles_zero_area_and_offscreen_triangles_cover_nothing():
+    triangles = [[[0, 0], [5, 5], [10, 10]], [[-20, -20], [-10, -20], [-10, -10]]]
+    pixels, triangle, bary = fill_triangles(triangles, 16, 16)
+    assert pixels.shape == (0, 2) and triangle.shape == (0,) and bary.shape == (0, 3)
+    assert pixels.dtype == np.int64
+
+
+def test_fill_triangles_gives_fill_triangles_pixels_and_weights():
+    # The vectorized refinement and the scan-line fill agree pixel for pixel,
+    # on integer, half-integer and float corners (edges through pixel centres).
+    rng = np.random.default_rng(0)
+    for k in range(300):
+        if k % 3 == 0:
+            corners = rng.integers(0, 20, (3, 2)).astype(float)
+        elif k % 3 == 1:
+            corners = rng.integers(0, 40, (3, 2)) / 2
+        else:
+            corners = rng.uniform(-2, 22, (3, 2))
+        if ccw(*corners) == 0:
+            continue
+        pixels, weights = fill_triangle(*corners, 20, 20)
+        many, triangle, bary = fill_triangles(corners[None], 20, 20)
+        order = np.lexsort((many[:, 0], many[:, 1]))  # fill_triangle's row-by-row order
+        np.testing.assert_array_equal(many[order], pixels)
+        np.testing.assert_allclose(bary[order], weights, atol=1e-12)
+        assert np.all(triangle == 0)
+
+
+def test_fill_triangles_rows_is_fill_triangles_on_component_rows():
+    rng = np.random.default_rng(1)
+    corners = rng.uniform(-5, 45, size=(30, 3, 2))
+    pixels, triangle, bary = fill_triangles(corners, 40, 30)
+    pixel, triangle_rows, bary_rows = fill_triangles_rows(
+        corners[..., 0].T.copy(), corners[..., 1].T.copy(), 40, 30
+    )
+    np.testing.assert_array_equal(pixel, pixels[:, 1] * 40 + pixels[:, 0])
+    np.testing.assert_array_equal(triangle_rows, triangle)
+    np.testing.assert_array_equal(bary_rows.T, bary)
+
+
+def test_fill_triangles_bad_arguments_raise_naming_the_argument():
+    with pytest.raises(
+        ValueError, match="triangles must have shape \\(T, 3, 2\\); got \\(2, 3, 3\\)"
+    ):
+        fill_triangles(np.zeros((2, 3, 3)), 4, 4)
+    with pytest.raises(ValueError, match="height must be an integer in \\[1, inf\\); got 0"):
+        fill_triangles(np.zeros((1, 3, 2)), 4, 0)

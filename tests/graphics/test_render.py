@@ -4,15 +4,14 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
-from hypothesis import strategies as st
 
 from graphics import meshes
 from graphics.camera import look_at, orthographic, perspective, pixel_to_ndc
 from graphics.illumination import Light, Material, shade
 from graphics.picking import pick, pick_ray
-from graphics.render import clip_near, face_buffer, rasterize, render, viewport
+from graphics.render import clip_near, face_buffer, render, viewport
 from graphics.shading import vertex_normals
+from tests.graphics.helpers import inside_strictly, pixel_centres
 
 EYE4 = np.eye(4)
 FRONT_VIEW = look_at([0.0, 0.0, 3.0], [0.0, 0.0, 0.0], [0.0, 1.0, 0.0])
@@ -22,37 +21,6 @@ AMBIENT_ONLY = Light([0.0, 0.0, 10.0], ambient=1.0, diffuse=0.0, specular=0.0)
 
 def camera_kwargs(width=64, height=64, view=FRONT_VIEW, projection=PROJECTION, model=EYE4):
     return dict(model=model, view=view, projection=projection, width=width, height=height)
-
-
-def inside_strictly(points, a, b, c, margin):
-    """Independent point-in-triangle at pixel centres: sub-area signs, with a margin.
-
-    Returns (inside, undecided): undecided points lie within ``margin`` of an
-    edge line, where the top-left rule (not this test) decides.
-    """
-
-    def side(p, q, r):
-        d = q - p
-        length = np.hypot(d[0], d[1])
-        return (d[0] * (r[:, 1] - p[1]) - d[1] * (r[:, 0] - p[0])) / length
-
-    s = np.stack([side(a, b, points), side(b, c, points), side(c, a, points)], axis=1)
-    orientation = np.sign(side(a, b, c[None, :])[0])
-    s *= orientation
-    inside = np.all(s > margin, axis=1)
-    undecided = np.any(np.abs(s) <= margin, axis=1) & np.all(s > -margin, axis=1)
-    return inside, undecided
-
-
-def pixel_centres(width, height):
-    y, x = np.mgrid[0:height, 0:width]
-    return np.stack([x.ravel(), y.ravel()], axis=1).astype(float)
-
-
-def coverage(pixels, width, height):
-    count = np.zeros((height, width), dtype=int)
-    np.add.at(count, (pixels[:, 1], pixels[:, 0]), 1)
-    return count
 
 
 # --- viewport ------------------------------------------------------------------
@@ -65,66 +33,6 @@ def test_viewport_inverts_camera_pixel_to_ndc():
     window = viewport(np.stack([x, y, np.zeros(50)], axis=1), 640, 480)
     np.testing.assert_allclose(window[:, :2], np.stack([px, py], axis=1), atol=1e-9)
     np.testing.assert_allclose(window[:, 2], 0.5)
-
-
-# --- rasterize -----------------------------------------------------------------
-
-
-@settings(deadline=None, max_examples=50)
-@given(st.integers(0, 2**32 - 1))
-def test_rasterize_covers_exactly_the_pixel_centres_inside(seed):
-    rng = np.random.default_rng(seed)
-    width, height = 40, 30
-    corners = rng.uniform([-10, -10], [50, 40], size=(3, 2))
-    pixels, triangle, bary = rasterize(corners[None], width, height)
-    got = coverage(pixels, width, height).ravel()
-    inside, undecided = inside_strictly(pixel_centres(width, height), *corners, 1e-9)
-    assert np.all(got <= 1)
-    np.testing.assert_array_equal(got[~undecided] == 1, inside[~undecided])
-    np.testing.assert_array_equal(triangle, 0)
-    # the weights reproduce the pixel centre
-    np.testing.assert_allclose(bary @ corners, pixels, atol=1e-9)
-    assert np.all(bary >= -1e-12)
-
-
-def test_rasterize_draws_both_windings_alike():
-    rng = np.random.default_rng(0)
-    corners = rng.uniform(0, 32, size=(20, 3, 2))
-    a, _, _ = rasterize(corners, 32, 32)
-    b, _, _ = rasterize(corners[:, ::-1], 32, 32)
-    np.testing.assert_array_equal(coverage(a, 32, 32), coverage(b, 32, 32))
-
-
-@pytest.mark.parametrize("jitter", ["float", "integer"])
-def test_rasterize_shares_edges_so_a_jittered_grid_covers_every_pixel_once(jitter):
-    # integer vertices put many edges exactly through pixel centres, where only
-    # the top-left rule decides; float ones test edges that pass very close
-    rng = np.random.default_rng(0)
-    vertices, faces = meshes.plane(1.0, 10)
-    window = vertices[:, :2] * 100 + 50.0  # a square from 0 to 100, grid step 10
-    interior = np.all((window > 1) & (window < 99), axis=1)
-    offsets = rng.uniform(-4, 4, size=(interior.sum(), 2))
-    window[interior] += np.round(offsets) if jitter == "integer" else offsets
-    pixels, _, _ = rasterize(window[faces], 101, 101)
-    count = coverage(pixels, 101, 101)
-    assert np.all(count[0:100, 0:100] == 1)
-    assert count[100].sum() == 0 and count[:, 100].sum() == 0  # bottom and right edges
-
-
-def test_rasterize_tiles_big_triangles_without_seams():
-    big = np.array([[[-500.0, -300.0], [900.0, 10.0], [20.0, 700.0]]])
-    pixels, _, _ = rasterize(big, 200, 150)
-    inside, undecided = inside_strictly(pixel_centres(200, 150), *big[0], 1e-9)
-    got = coverage(pixels, 200, 150).ravel()
-    assert np.all(got <= 1)
-    np.testing.assert_array_equal(got[~undecided] == 1, inside[~undecided])
-
-
-def test_rasterize_zero_area_and_offscreen_triangles_cover_nothing():
-    triangles = [[[0, 0], [5, 5], [10, 10]], [[-20, -20], [-10, -20], [-10, -10]]]
-    pixels, triangle, bary = rasterize(triangles, 16, 16)
-    assert pixels.shape == (0, 2) and triangle.shape == (0,) and bary.shape == (0, 3)
-    assert pixels.dtype == np.int64
 
 
 # --- clip_near -----------------------------------------------------------------
@@ -496,11 +404,7 @@ def test_render_returns_a_float_image_of_the_asked_size_even_when_empty():
     assert image.shape == (5, 7, 3) and image.dtype == np.float64 and not image.any()
 
 
-def test_rasterize_and_clip_near_bad_arguments_raise_naming_the_argument():
-    with pytest.raises(ValueError, match="triangles must have shape \\(T, 3, 2\\)"):
-        rasterize(np.zeros((2, 3, 3)), 4, 4)
-    with pytest.raises(ValueError, match="height must be an integer in \\[1, inf\\)"):
-        rasterize(np.zeros((1, 3, 2)), 4, 0)
+def test_clip_near_bad_arguments_raise_naming_the_argument():
     with pytest.raises(ValueError, match="clip must have shape \\(N, 4\\)"):
         clip_near(np.zeros((3, 3)), [[0, 1, 2]])
     with pytest.raises(ValueError, match="faces must index vertices in \\[0, 2\\]"):
