@@ -24,6 +24,9 @@ def _grade(args: argparse.Namespace) -> int:
             force=args.force,
             sandbox=args.sandbox,
             secret_file=args.secret_file,
+            name_from=args.name_from,
+            roster=args.roster,
+            lms=args.lms,
         )
     except (InputError, SandboxError) as exc:
         print(f"grader grade: error: {exc}", file=sys.stderr)
@@ -170,6 +173,28 @@ def build_parser() -> argparse.ArgumentParser:
             "the instructor's secret that draws the hidden cases (default $GRADER_SECRET or "
             "$GRADER_SECRET_FILE); keep it outside the course and the submissions"
         ),
+    )
+    grade.add_argument(
+        "--name-from",
+        choices=("folder", "email", "name", "sid"),
+        default="folder",
+        help=(
+            "what names a learner: their folder (default), or for Gradescope's export "
+            "(submission_metadata.yml) the submitter's email (the default there), name or sid"
+        ),
+    )
+    grade.add_argument(
+        "--roster",
+        metavar="CSV",
+        help=(
+            "a CSV with the columns learner and id: grades.csv gets an id column, and "
+            "learners with no submission (or not on it) are listed"
+        ),
+    )
+    grade.add_argument(
+        "--lms",
+        action="store_true",
+        help="also write DIR/lms.csv: one row per learner (learner, id, total, max)",
     )
     grade.add_argument(
         "--strict",

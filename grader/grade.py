@@ -31,7 +31,7 @@ import sys
 import time
 from collections import defaultdict
 from collections.abc import Callable, Iterable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -88,6 +88,7 @@ class Job:
     error: str | None = None
     warnings: list[str] = field(default_factory=list)
     report: str | None = None
+    shown: str | None = None  # how reports name the file (``class.zip:alice/01_x.ipynb``)
 
 
 class DeadSubmission(Submission):
@@ -133,8 +134,17 @@ def _which(found: intake.Found, known: list[str]) -> tuple[str | None, str | Non
     return notebook, None, False
 
 
-def plan(paths: Sequence[str | os.PathLike[str]], suites_dir: str | None = None) -> list[Job]:
+def plan(
+    paths: Sequence[str | os.PathLike[str]],
+    suites_dir: str | None = None,
+    *,
+    name_from: str = "folder",
+) -> list[Job]:
     """Every notebook to grade, named after its learner, with the unreadable ones marked.
+
+    A folder laid out as Gradescope's or nbgrader's export is read as such (see
+    :mod:`grader.exports`); ``name_from`` chooses the field of Gradescope's
+    metadata that names a learner.
 
     Raises
     ------
@@ -142,8 +152,19 @@ def plan(paths: Sequence[str | os.PathLike[str]], suites_dir: str | None = None)
         When a path does not exist, is neither a folder nor a notebook, or a
         folder holds no notebook.
     """
+    from grader import exports
+
     known = list(find_suites(suites_dir))
-    found = intake.collect(list(paths), known)
+    found: list[intake.Found] = []
+    for given in paths:
+        if os.path.isdir(given) and not os.path.islink(given):
+            layout = exports.layout(Path(given), name_from)
+            found += [
+                replace(f, learner=layout.names.get(f.learner, f.learner)) if f.by_folder else f
+                for f in intake.collect([layout.root], known)
+            ]
+        else:
+            found += intake.collect([given], known)
 
     # Who is who: one source (a folder, or a file's own name) per learner name.
     sources: dict[str, set[tuple[str, bool]]] = defaultdict(set)
@@ -264,6 +285,8 @@ def grade_job(job: Job, settings: Settings) -> SubmissionResult:
         )
     result.warnings = list(job.warnings) + list(result.warnings)
     result.seconds = time.monotonic() - started
+    if job.shown is not None:
+        result.path = job.shown
     return result
 
 
@@ -546,8 +569,11 @@ class Reports:
         *,
         hidden: str = "show",
         suites_dir: str | None = None,
+        ids: dict[str, str] | None = None,
     ) -> None:
         self.out, self.hidden, self.suites_dir = out, hidden, suites_dir
+        self.ids = ids
+        self.skipped: list[str] = []
         self.jobs = list(jobs)
         self.left: dict[str, int] = defaultdict(int)
         for job in self.jobs:
@@ -566,10 +592,30 @@ class Reports:
     def finished(self) -> list[SubmissionResult]:
         return [self.done[i] for i in sorted(self.done)]
 
+    def missing(self) -> list[SubmissionResult]:
+        """A row for each learner on the roster who handed in nothing."""
+        if self.ids is None:
+            return []
+        found = {job.submission for job in self.jobs}
+        return [
+            SubmissionResult(name, error="on the roster, but no submission was found")
+            for name in sorted(self.ids)
+            if name not in found
+        ]
+
     def write_csv(self) -> None:
         from grader.report import csv as csv_report
 
-        _replace_file(self.out / "grades.csv", csv_report.text(self.finished()))
+        rows = self.finished() + self.missing()
+        _replace_file(self.out / "grades.csv", csv_report.text(rows, ids=self.ids))
+
+    def write_lms(self) -> None:
+        """``lms.csv``: one row per learner (their id where a roster gives it) and their total."""
+        from grader.report import csv as csv_report
+
+        _replace_file(
+            self.out / "lms.csv", csv_report.lms_text(self.finished() + self.missing(), self.ids)
+        )
 
     def write_class(self, jobs: Sequence[Job]) -> None:
         """``class.json`` and ``class.html``: the class at a glance, similar code included."""
@@ -577,8 +623,17 @@ class Reports:
         from grader.report import klass
 
         results = self.finished()
-        similar = similarity.find(results, suites_dir=self.suites_dir)
-        klass.write(klass.summary(results, similar), self.out)
+        files = {id(self.done[i]): self.jobs[i].path for i in self.done}
+        similar = similarity.find(results, suites_dir=self.suites_dir, paths=files)
+        data = klass.summary(results, similar)
+        if self.ids is not None:
+            found = {job.submission for job in self.jobs}
+            data["roster"] = {
+                "missing": sorted(set(self.ids) - found),
+                "not_on_roster": sorted(found - set(self.ids)),
+            }
+        data["skipped"] = list(self.skipped)
+        klass.write(data, self.out)
 
     def write_learner(self, learner: str) -> None:
         from grader.report import html as html_report
@@ -641,13 +696,17 @@ def main(
     force: bool = False,
     sandbox: str | None = None,
     secret_file: str | os.PathLike[str] | None = None,
+    name_from: str = "folder",
+    roster: str | os.PathLike[str] | None = None,
+    lms: bool = False,
 ) -> list[SubmissionResult]:
     """Grade notebooks and folders of notebooks into ``out``; returns the results.
 
     Parameters
     ----------
     submissions : sequence of path
-        The class's folder (one folder, or one notebook, per learner), or notebooks.
+        The class's folder (one folder, or one notebook, per learner), a zip of
+        one, Gradescope's or nbgrader's export, or notebooks.
     out : path
         Where ``grades.csv``, ``<learner>.json`` and ``<learner>.html`` go.
     jobs : int
@@ -665,6 +724,13 @@ def main(
         The instructor's secret that draws the hidden cases (else
         ``$GRADER_SECRET`` / ``$GRADER_SECRET_FILE``, else the public development
         seed); hidden from every child.
+    name_from : {"folder", "email", "name", "sid"}
+        What names a learner of a Gradescope export (default its email).
+    roster : path, optional
+        A CSV of ``learner`` and ``id``: ``grades.csv`` gets an ``id`` column, and
+        learners on it with no submission get a row of their own.
+    lms : bool
+        Also write ``lms.csv``: one row per learner (id, total, max) for an LMS.
 
     Raises
     ------
@@ -697,22 +763,45 @@ def main(
         secret_file = os.path.realpath(os.environ[hidden_cases.SECRET_FILE_ENV])
     if secret_file is not None:
         hide.append(secret_file)
-    batch = plan(submissions, suites_dir)
+    from grader import exports
+
+    ids = exports.read_roster(roster) if roster is not None else None
     solutions = Path(__file__).resolve().parent.parent / "solutions"
     if solutions.is_dir():
         hide.append(str(solutions))
-    settings = Settings(
-        limits=limits or Limits(timeout=timeout),
-        budget=budget,
-        hide=tuple(hide),
-        sandbox=method(sandbox),
-        suites_dir=suites_dir,
-        secret_file=None if secret_file is None else str(secret_file),
-    )
-    out.mkdir(parents=True, exist_ok=True)
-    reports = Reports(out, batch, hidden=hidden, suites_dir=suites_dir)
-    reports.write_csv()
-    grade_all(batch, settings, jobs_count=jobs, progress=progress, on_result=reports.add)
-    results = reports.finished()
-    reports.write_class(batch)
-    return results
+    scratch = exports.scratch()
+    try:
+        given: list[str] = []
+        unpacked: list[exports.Unpacked] = []
+        for path in submissions:
+            if str(path).endswith(".zip") and os.path.isfile(path):
+                unpacked.append(exports.unpack(path, scratch / str(len(unpacked))))
+                given.append(str(unpacked[-1].root))
+            else:
+                given.append(str(path))
+        hide.append(str(scratch))
+        batch = plan(given, suites_dir, name_from=name_from)
+        for job in batch:
+            for archive in unpacked:
+                if job.path.startswith(str(archive.root) + os.sep):
+                    job.shown = archive.shown(job.path)
+        settings = Settings(
+            limits=limits or Limits(timeout=timeout),
+            budget=budget,
+            hide=tuple(hide),
+            sandbox=method(sandbox),
+            suites_dir=suites_dir,
+            secret_file=None if secret_file is None else str(secret_file),
+        )
+        out.mkdir(parents=True, exist_ok=True)
+        reports = Reports(out, batch, hidden=hidden, suites_dir=suites_dir, ids=ids)
+        reports.skipped = [s for archive in unpacked for s in archive.skipped]
+        reports.write_csv()
+        grade_all(batch, settings, jobs_count=jobs, progress=progress, on_result=reports.add)
+        results = reports.finished()
+        reports.write_class(batch)
+        if lms:
+            reports.write_lms()
+        return results
+    finally:
+        exports.remove(scratch)

@@ -147,12 +147,17 @@ def _covered(fingerprint: Any, hashes: set[int]) -> int:
     return int(np.sum(ends - starts))
 
 
-def find(results: Sequence[SubmissionResult], suites_dir: str | None = None) -> dict[str, Any]:
+def find(
+    results: Sequence[SubmissionResult],
+    suites_dir: str | None = None,
+    paths: dict[int, str] | None = None,
+) -> dict[str, Any]:
     """Flagged pairs and copies of the reference among the graded notebooks.
 
-    Returns a dict with ``method`` (one sentence naming the rule and the
-    threshold), ``pairs`` and ``reference``; each flagged entry lists the
-    functions side by side.
+    ``paths`` maps ``id(result)`` to the file to read where ``result.path`` is only
+    a name (a notebook of an unpacked zip). Returns a dict with ``method`` (one
+    sentence naming the rule and the threshold), ``pairs`` and ``reference``;
+    each flagged entry lists the functions side by side.
     """
     from grader.suites import find_suites
 
@@ -166,7 +171,8 @@ def find(results: Sequence[SubmissionResult], suites_dir: str | None = None) -> 
     for notebook, rows in sorted(by_notebook.items()):
         suite = suites[notebook]
         names = set(suite.questions)
-        code = {r.submission: learner_functions(r.path, names) for r in rows}
+        where = paths or {}
+        code = {r.submission: learner_functions(where.get(id(r), r.path), names) for r in rows}
         prints = {
             learner: _fingerprint("\n\n".join(functions[n] for n in sorted(functions)))
             for learner, functions in code.items()

@@ -45,15 +45,19 @@ def text_cell(value: str) -> str:
     return "'" + value if value.startswith(_FORMULA_START) else value
 
 
-def rows(results: Sequence[SubmissionResult]) -> list[list[str]]:
-    """The table as text cells, header first."""
+def rows(results: Sequence[SubmissionResult], ids: dict[str, str] | None = None) -> list[list[str]]:
+    """The table as text cells, header first; with ``ids`` (a roster), an ``id`` column."""
     columns = question_columns(results)
-    table = [["submission", "total", "max", *columns, "notebook", "error", "sandbox"]]
+    first = ["submission", "id"] if ids is not None else ["submission"]
+    table = [[*first, "total", "max", *columns, "notebook", "error", "sandbox"]]
     for result in results:
         scores = {q.question: number(q.score) for q in result.questions}
+        name = [text_cell(result.submission)]
+        if ids is not None:
+            name.append(text_cell(ids.get(result.submission, "")))
         table.append(
             [
-                text_cell(result.submission),
+                *name,
                 number(result.total),
                 number(result.max) if result.questions else "",
                 *(scores.get(c, "") for c in columns),
@@ -65,11 +69,39 @@ def rows(results: Sequence[SubmissionResult]) -> list[list[str]]:
     return table
 
 
-def text(results: Sequence[SubmissionResult]) -> str:
-    """The whole file's content."""
+def _csv(table: list[list[str]]) -> str:
     buffer = io.StringIO()
-    csv.writer(buffer, lineterminator="\n").writerows(rows(results))
+    csv.writer(buffer, lineterminator="\n").writerows(table)
     return buffer.getvalue()
+
+
+def text(results: Sequence[SubmissionResult], ids: dict[str, str] | None = None) -> str:
+    """The whole file's content."""
+    return _csv(rows(results, ids))
+
+
+def lms_text(results: Sequence[SubmissionResult], ids: dict[str, str] | None = None) -> str:
+    """One row per learner for an LMS: ``learner``, ``id``, ``total``, ``max`` over notebooks.
+
+    Examples
+    --------
+    >>> from grader.results import SubmissionResult
+    >>> print(lms_text([SubmissionResult("ann"), SubmissionResult("=bo")], {"ann": "17"}))
+    learner,id,total,max
+    '=bo,,0,0
+    ann,17,0,0
+    <BLANKLINE>
+    """
+    totals: dict[str, list[float]] = {}
+    for result in results:
+        entry = totals.setdefault(result.submission, [0.0, 0.0])
+        entry[0] += result.total
+        entry[1] += result.max
+    table = [["learner", "id", "total", "max"]]
+    for learner, (total, maximum) in sorted(totals.items()):
+        found = (ids or {}).get(learner, "")
+        table.append([text_cell(learner), text_cell(found), number(total), number(maximum)])
+    return _csv(table)
 
 
 def write(results: Sequence[SubmissionResult], path: str | Path) -> None:

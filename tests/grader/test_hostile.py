@@ -11,6 +11,7 @@ of its own, Landlock, seccomp, cgroups) that a Gradescope container gets.
 import csv
 import json
 import os
+import re
 import socket
 import textwrap
 from pathlib import Path
@@ -365,9 +366,22 @@ def test_broken_and_empty_notebooks_get_a_zero_row_with_the_reason(batch, name):
     assert row["total"] == "0" and row["max"] == "6"
 
 
+def _without_timings(path):
+    """A file's bytes, with the class report's grading times (which vary run to run) left out."""
+    data = path.read_bytes()
+    if path.name == "class.json":
+        report = json.loads(data)
+        report.pop("seconds")
+        return json.dumps(report).encode()
+    if path.name == "class.html":
+        return re.sub(rb"<h2>Grading time</h2>.*?</table>", b"", data, flags=re.S)
+    return data
+
+
 def test_jobs_2_writes_the_same_files_as_jobs_1(batch):
     one, two = batch["out"], batch["out2"]
     names = sorted(p.name for p in one.iterdir())
     assert names == sorted(p.name for p in two.iterdir())
+    assert {"class.json", "class.html"} <= set(names)
     for name in names:
-        assert (one / name).read_bytes() == (two / name).read_bytes(), name
+        assert _without_timings(one / name) == _without_timings(two / name), name

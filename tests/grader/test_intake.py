@@ -174,7 +174,7 @@ def test_every_learner_keeps_a_row_and_a_page_of_their_own(tmp_path):
     results = _grade(subs, tmp_path / "out")
     assert sorted(r.submission for r in results) == sorted(NAMES)
     assert all(r.total == 6 and r.error is None for r in results)
-    pages = sorted((tmp_path / "out").glob("*.html"))
+    pages = sorted(p for p in (tmp_path / "out").glob("*.html") if p.name != "class.html")
     assert len(pages) == len(NAMES) == len({p.name.casefold() for p in pages})
     owners = {json.loads(p.with_suffix(".json").read_text())["submission"] for p in pages}
     assert owners == set(NAMES)
