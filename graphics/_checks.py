@@ -18,6 +18,8 @@ from typing import Any
 
 import numpy as np
 
+from graphics._geometry import twice_area
+
 Shape = tuple[int | str | type(Ellipsis), ...]
 
 
@@ -330,3 +332,111 @@ def check_faces(faces: Any, count: int, what: str = "vertices") -> np.ndarray:
             f"faces must index {what} in [0, {count - 1}]; got {f[face].tolist()} in face {face}"
         )
     return f
+
+
+# --------------------------------------------------------------------------
+# Geometric judgements: one rule and one tolerance each
+# --------------------------------------------------------------------------
+#
+# "Parallel", "zero area" and "singular" are decided here and nowhere else,
+# each by one tolerance that is relative (scaled by the sizes involved), so
+# that the answer does not change when a scene is measured in millimetres
+# instead of metres.
+
+PARALLEL_SINE = 1e-9
+"""Two directions are parallel when the sine of their angle is at most this.
+
+Whatever is built from two directions (a camera frame from ``up`` and the
+gaze, a projection along ``v`` onto a plane, a ray's hit on a triangle's
+plane) divides by that sine; at 1e-9 the result has lost about 9 of its 16
+digits to rounding, which is where it stops meaning anything. A ray parallel
+to a triangle misses it.
+"""
+
+ZERO_AREA = 8 * np.finfo(np.float64).eps
+"""A triangle has zero area when twice its area is at most this times the sum
+of the squared lengths of the two edges it was computed from.
+
+The cross product ``(b - a) × (c - a)`` of two edges carries a rounding error
+of a few ulps of ``|b - a| |c - a| <= (|b - a|² + |c - a|²) / 2``; anything
+smaller is that noise, not an area. A polygon's area, a sum of ``n`` such
+terms over its extent, is zero at ``n`` times the tolerance. (A triangle of
+zero area has no normal and no barycentric coordinates: functions that need
+them raise; functions that draw a set of triangles draw nothing for it. See
+``docs/conventions.md``.)
+"""
+
+SINGULAR_CONDITION = 1e12
+"""A matrix is singular when its condition number is above this (or infinite).
+
+Its inverse would then lose more than 12 of 16 digits: an unprojected point
+or a transformed normal would be mostly rounding error.
+"""
+
+
+def is_parallel(cross_length: Any, length_a: Any, length_b: Any) -> np.ndarray:
+    """Whether two directions are parallel: ``|a × b| <= PARALLEL_SINE |a| |b|``.
+
+    Also the test for a direction parallel to a plane, with ``|a · n|`` in
+    place of ``|a × b|`` (the sine of the angle to the plane).
+
+    Examples
+    --------
+    >>> bool(is_parallel(1e-12, 1.0, 1.0)), bool(is_parallel(1e-6, 1.0, 1.0))
+    (True, False)
+    """
+    return np.asarray(cross_length) <= PARALLEL_SINE * np.asarray(length_a) * length_b
+
+
+def is_zero_area(twice_area: Any, edges_squared: Any, terms: int = 1) -> np.ndarray:
+    """Whether a triangle (or polygon) has zero area up to rounding (see :data:`ZERO_AREA`).
+
+    Parameters
+    ----------
+    twice_area : float or array_like
+        Twice the (signed) area, or the length of the cross product of two edges.
+    edges_squared : float or array_like
+        The squared lengths of the two edges added, ``|b - a|² + |c - a|²``
+        (for a polygon: its extent squared).
+    terms : int, optional
+        How many cross products were summed (a polygon's vertex count).
+
+    Examples
+    --------
+    >>> bool(is_zero_area(1e-17, 2.0)), bool(is_zero_area(1e-3, 2.0))
+    (True, False)
+    """
+    return np.abs(twice_area) <= ZERO_AREA * terms * np.asarray(edges_squared)
+
+
+def check_invertible(m: np.ndarray, name: str) -> np.ndarray:
+    """Check that a checked square matrix is not singular (see :data:`SINGULAR_CONDITION`).
+
+    Examples
+    --------
+    >>> check_invertible(np.eye(3), "matrix")[0]
+    array([1., 0., 0.])
+    >>> check_invertible(np.zeros((3, 3)), "view")
+    Traceback (most recent call last):
+        ...
+    ValueError: view must be invertible; got a singular matrix (condition number inf)
+    """
+    condition = np.linalg.cond(m) if np.all(np.isfinite(m)) else np.inf
+    if not np.isfinite(condition) or condition > SINGULAR_CONDITION:
+        raise ValueError(
+            f"{name} must be invertible; got a singular matrix (condition number {condition:.3g})"
+        )
+    return m
+
+
+def is_zero_area_triangle(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
+    """:func:`is_zero_area` of 2D triangles with corners ``a, b, c`` of shape (..., 2).
+
+    Examples
+    --------
+    >>> bool(is_zero_area_triangle(np.zeros(2), np.ones(2), np.full(2, 2.0)))
+    True
+    """
+    e1, e2 = b - a, c - a
+    area = twice_area(a[..., 0], a[..., 1], b[..., 0], b[..., 1], c[..., 0], c[..., 1])
+    return is_zero_area(area, np.sum(e1 * e1, axis=-1) + np.sum(e2 * e2, axis=-1))

@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["twice_area", "dot_rows", "dot_columns", "mix", "mix_rows"]
+__all__ = ["twice_area", "barycentric_weights", "dot_rows", "dot_columns", "mix", "mix_rows"]
 
 
 def twice_area(
@@ -41,6 +41,29 @@ def twice_area(
     16.0
     """
     return (bx - ax) * (cy - ay) - (by - ay) * (cx - ax)
+
+
+def barycentric_weights(
+    a: np.ndarray, b: np.ndarray, c: np.ndarray, x: np.ndarray, y: np.ndarray
+) -> np.ndarray:
+    """Barycentric weights (K, 3) of the points ``(x, y)`` in the 2D triangle ``abc``, by sub-areas.
+
+    Each weight is the signed area of the triangle with that corner moved to
+    the point, over the whole triangle's (:func:`twice_area` each time). The
+    triangle must not have zero area.
+
+    Examples
+    --------
+    >>> corners = np.array([0.0, 0.0]), np.array([4.0, 0.0]), np.array([0.0, 4.0])
+    >>> barycentric_weights(*corners, np.array([1.0]), np.array([0.0]))
+    array([[0.75, 0.25, 0.  ]])
+    """
+    area = twice_area(a[0], a[1], b[0], b[1], c[0], c[1])
+    wa = twice_area(x, y, b[0], b[1], c[0], c[1]) / area
+    wb = twice_area(x, y, c[0], c[1], a[0], a[1]) / area
+    wc = twice_area(x, y, a[0], a[1], b[0], b[1]) / area
+    # Adding 0.0 turns the -0.0 of a centre on an edge into 0.0.
+    return np.stack([wa, wb, wc], axis=1) + 0.0
 
 
 def dot_rows(a: np.ndarray, b: np.ndarray) -> np.ndarray:

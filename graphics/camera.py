@@ -24,6 +24,7 @@ from graphics._checks import (
     check_nonzero,
     check_scalar,
     check_vector,
+    is_parallel,
 )
 
 __all__ = [
@@ -35,10 +36,6 @@ __all__ = [
     "pixel_to_ndc",
     "ndc_to_pixel",
 ]
-
-# Below this sine of the angle between two directions they count as parallel:
-# the frame or the projection they would build is numerically meaningless.
-PARALLEL_TOLERANCE = 1e-9
 
 
 # --- The camera (view) transformation ----------------------------------------
@@ -101,7 +98,7 @@ def look_at(eye: Any, center: Any, up: Any) -> np.ndarray:
         raise ValueError(f"center must differ from eye; got eye = center = {e}")
     z = backwards / np.linalg.norm(backwards)
     x = np.cross(u, z)
-    if np.linalg.norm(x) <= PARALLEL_TOLERANCE * np.linalg.norm(u):
+    if is_parallel(np.linalg.norm(x), np.linalg.norm(u), 1.0):
         raise ValueError(
             f"up must not be parallel to the gaze direction center - eye; "
             f"got up={u}, center - eye={c - e}"
@@ -278,7 +275,7 @@ def parallel_projection(v: Any, q: Any, n: Any) -> np.ndarray:
     q_ = check_vector(q, "q", 3)
     n_ = check_nonzero(check_vector(n, "n", 3), "n")
     vn = float(v_ @ n_)
-    if abs(vn) <= PARALLEL_TOLERANCE * np.linalg.norm(v_) * np.linalg.norm(n_):
+    if is_parallel(abs(vn), np.linalg.norm(v_), np.linalg.norm(n_)):
         raise ValueError(
             f"v must not be parallel to the plane (v·n = 0); got v={v_}, n={n_}, v·n = {vn:g}"
         )
@@ -330,7 +327,7 @@ def perspective_projection(q: Any, n: Any) -> np.ndarray:
     q_ = check_vector(q, "q", 3)
     n_ = check_nonzero(check_vector(n, "n", 3), "n")
     qn = float(q_ @ n_)
-    if abs(qn) <= PARALLEL_TOLERANCE * np.linalg.norm(q_) * np.linalg.norm(n_):
+    if is_parallel(abs(qn), np.linalg.norm(q_), np.linalg.norm(n_)):
         raise ValueError(
             f"q must not lie on a plane through the origin (q·n = 0); got q={q_}, n={n_}"
         )

@@ -16,25 +16,23 @@ from typing import Any
 
 import numpy as np
 
-from graphics._checks import check_array, check_matrix, check_nonzero, check_vector, normalize
+from graphics._checks import (
+    check_array,
+    check_invertible,
+    check_matrix,
+    check_nonzero,
+    check_vector,
+    is_parallel,
+    is_zero_area,
+    normalize,
+)
 from graphics.camera import pixel_to_ndc
 
 __all__ = ["unproject", "pick_ray", "ray_triangle", "pick"]
 
-# Above this condition number projection @ view counts as singular: its
-# inverse, which unprojection needs, would be meaningless.
-CONDITION_LIMIT = 1e12
-
 # Hits at a ray parameter t at most this are rejected: they are behind the
 # origin, or at the origin itself (a ray leaving a surface must not hit it).
 RAY_EPSILON = 1e-9
-
-# Below this sine of the angle between the ray and the triangle's plane the
-# ray counts as parallel to the triangle (and misses it, even when it lies in
-# the plane); below this sine of the angle at the first vertex a triangle
-# counts as degenerate (zero area).
-PARALLEL_TOLERANCE = 1e-12
-DEGENERATE_TOLERANCE = 1e-12
 
 
 # --- From the window into the world -------------------------------------------
@@ -43,14 +41,7 @@ DEGENERATE_TOLERANCE = 1e-12
 def _inverse_view_projection(view: Any, projection: Any) -> np.ndarray:
     v = check_matrix(view, "view", 4)
     p = check_matrix(projection, "projection", 4)
-    m = p @ v
-    condition = np.linalg.cond(m)
-    if not np.isfinite(condition) or condition > CONDITION_LIMIT:
-        raise ValueError(
-            f"projection @ view must be invertible; got a singular one "
-            f"(condition number {condition:.3g})"
-        )
-    return np.linalg.inv(m)
+    return np.linalg.inv(check_invertible(p @ v, "projection @ view"))
 
 
 def _unproject_rows(ndc: np.ndarray, inverse: np.ndarray) -> np.ndarray:
@@ -188,7 +179,8 @@ def ray_triangle(origin: Any, direction: Any, triangles: Any) -> np.ndarray:
 
     Edge rule: points on an edge or at a vertex count as inside, so a ray
     through an edge shared by two triangles hits both, at the same t. A ray
-    parallel to a triangle's plane (the sine of their angle below 1e-12)
+    parallel to a triangle's plane (the sine of their angle at most 1e-9,
+    the course's one rule for "parallel", ``graphics._checks.PARALLEL_SINE``)
     misses it, even if it lies in the plane. Hits at t ≤ 1e-9 (behind or at
     the origin) are misses.
 
@@ -210,8 +202,8 @@ def ray_triangle(origin: Any, direction: Any, triangles: Any) -> np.ndarray:
     Raises
     ------
     ValueError
-        If a triangle is degenerate (zero area: the sine of its angle at v0
-        at most 1e-12, which includes repeated vertices), ``direction`` is
+        If a triangle is degenerate (zero area up to rounding, the course's
+        one rule ``graphics._checks.ZERO_AREA``; repeated vertices included), ``direction`` is
         zero, or an argument has the wrong shape or is not finite.
 
     Examples
@@ -233,8 +225,8 @@ def ray_triangle(origin: Any, direction: Any, triangles: Any) -> np.ndarray:
     e1 = tuple(tri[:, 1, k] - v0[k] for k in range(3))
     e2 = tuple(tri[:, 2, k] - v0[k] for k in range(3))
     n = _cross(e1, e2)
-    n_squared = _dot(n, n)
-    degenerate = n_squared <= DEGENERATE_TOLERANCE**2 * _dot(e1, e1) * _dot(e2, e2)
+    n_length = np.sqrt(_dot(n, n))
+    degenerate = is_zero_area(n_length, _dot(e1, e1) + _dot(e2, e2))
     if np.any(degenerate):
         index = int(np.flatnonzero(degenerate)[0])
         raise ValueError(
@@ -243,7 +235,7 @@ def ray_triangle(origin: Any, direction: Any, triangles: Any) -> np.ndarray:
         )
     d = tuple(float(c) for c in d)
     det = -_dot(n, d)
-    parallel = det * det <= PARALLEL_TOLERANCE**2 * _dot(d, d) * n_squared
+    parallel = is_parallel(np.abs(det), np.sqrt(_dot(d, d)), n_length)
     inverse = 1.0 / np.where(parallel, 1.0, det)
     s = tuple(o[k] - v0[k] for k in range(3))
     m = _cross(s, d)

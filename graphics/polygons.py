@@ -47,7 +47,14 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from graphics._checks import check_array, check_points, check_vector
+from graphics._checks import (
+    ZERO_AREA,
+    check_array,
+    check_points,
+    check_vector,
+    is_zero_area,
+    is_zero_area_triangle,
+)
 
 _POINT_SHAPES = [(2,), ("N", 2)]
 
@@ -557,7 +564,7 @@ def _prepare_polygon(polygon: Any) -> tuple[np.ndarray, np.ndarray]:
             f"got vertex {j} equal to vertex {i}: {vertices[i]}"
         )
     area = _shoelace(vertices)
-    if abs(area) <= _area_tolerance(vertices):
+    if is_zero_area(2.0 * area, _extent(vertices) ** 2, terms=len(vertices)):
         raise ValueError(f"polygon must have non-zero area; got {area}")
     order = np.arange(len(vertices))
     if area < 0:
@@ -565,10 +572,17 @@ def _prepare_polygon(polygon: Any) -> tuple[np.ndarray, np.ndarray]:
     return vertices[order], order
 
 
+def _extent(vertices: np.ndarray) -> float:
+    """The larger side of the bounding box: the scale of a polygon's rounding errors."""
+    return float(np.max(vertices.max(axis=0) - vertices.min(axis=0)))
+
+
 def _area_tolerance(vertices: np.ndarray) -> float:
-    """How far from its true value a shoelace sum over ``vertices`` may round."""
-    extent = float(np.max(vertices.max(axis=0) - vertices.min(axis=0)))
-    return 4.0 * len(vertices) * np.finfo(np.float64).eps * extent * extent
+    """How far from its true value a shoelace sum over ``vertices`` may round.
+
+    The area the rule of ``graphics._checks.ZERO_AREA`` calls zero for this polygon.
+    """
+    return ZERO_AREA / 2.0 * len(vertices) * _extent(vertices) ** 2
 
 
 def _finish(vertices: np.ndarray, order: np.ndarray, triangles: np.ndarray) -> np.ndarray:
@@ -622,8 +636,8 @@ def barycentric(p: Any, a: Any, b: Any, c: Any) -> np.ndarray:
     ------
     ValueError
         If an argument has the wrong shape or is not finite, or the triangle
-        has zero area (up to rounding: ``|ccw(a, b, c)|`` no more than a few
-        float64 epsilons times its longest edge squared).
+        has zero area (up to rounding: ``|ccw(a, b, c)|`` at most
+        8 float64 epsilons times ``|b - a|² + |c - a|²``, the course's one rule).
 
     Examples
     --------
@@ -704,10 +718,7 @@ def _check_barycentric_args(
 def _check_triangle_area(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> float:
     """Twice the signed area of ``abc``; a ValueError when it is zero up to rounding."""
     total = float(_cross(a, b, c))
-    longest = max(
-        float(np.sum((b - a) ** 2)), float(np.sum((c - a) ** 2)), float(np.sum((c - b) ** 2))
-    )
-    if abs(total) <= 4.0 * np.finfo(np.float64).eps * longest:
+    if is_zero_area_triangle(a, b, c):
         raise ValueError(
             f"triangle a, b, c must have non-zero area; got a={a}, b={b}, c={c} "
             f"(ccw(a, b, c) = {total})"

@@ -35,8 +35,15 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import ArrayLike
 
-from graphics._checks import check_array, check_int, check_points, check_scalar, check_vector
-from graphics._geometry import twice_area
+from graphics._checks import (
+    check_array,
+    check_int,
+    check_points,
+    check_scalar,
+    check_vector,
+    is_zero_area_triangle,
+)
+from graphics._geometry import barycentric_weights, twice_area
 
 __all__ = [
     "line_dda",
@@ -788,18 +795,6 @@ def fill_polygon(vertices: ArrayLike, width: int, height: int) -> np.ndarray:
 # --------------------------------------------------------------------------
 
 
-def _barycentric_weights(
-    a: np.ndarray, b: np.ndarray, c: np.ndarray, x: np.ndarray, y: np.ndarray
-) -> np.ndarray:
-    """Barycentric weights ``(K, 3)`` of the points ``(x, y)`` by signed sub-areas."""
-    area = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
-    wa = ((b[0] - x) * (c[1] - y) - (b[1] - y) * (c[0] - x)) / area
-    wb = ((c[0] - x) * (a[1] - y) - (c[1] - y) * (a[0] - x)) / area
-    wc = ((a[0] - x) * (b[1] - y) - (a[1] - y) * (b[0] - x)) / area
-    # Adding 0.0 turns the -0.0 of a centre on an edge into 0.0.
-    return np.stack([wa, wb, wc], axis=1) + 0.0
-
-
 def _expand_spans(y: np.ndarray, start: np.ndarray, end: np.ndarray) -> np.ndarray:
     """All pixels ``(x, y)`` of half-open spans, row by row."""
     counts = end - start
@@ -855,14 +850,13 @@ def fill_triangle(
     """
     a, b, c = check_vector(a, "a", 2), check_vector(b, "b", 2), check_vector(c, "c", 2)
     width, height = _check_size(width, height)
-    area = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
-    if area == 0:
+    if is_zero_area_triangle(a, b, c):
         raise ValueError(
             f"a, b, c must be the corners of a triangle of non-zero area; "
             f"got a={a.tolist()}, b={b.tolist()}, c={c.tolist()}"
         )
     pixels = _expand_spans(*_spans(np.stack([a, b, c]), width, height))
-    weights = _barycentric_weights(a, b, c, pixels[:, 0].astype(np.float64), pixels[:, 1])
+    weights = barycentric_weights(a, b, c, pixels[:, 0].astype(np.float64), pixels[:, 1])
     return pixels, weights
 
 

@@ -63,12 +63,14 @@ from graphics._checks import (
     check_choice,
     check_faces,
     check_int,
+    check_invertible,
     check_matrix,
     check_points,
     check_range,
     check_vector,
+    is_zero_area,
 )
-from graphics._geometry import dot_columns, mix, mix_rows, twice_area
+from graphics._geometry import dot_columns, dot_rows, mix, mix_rows, twice_area
 from graphics.camera import ndc_to_pixel
 from graphics.illumination import Light, Material, check_lighting, shade_rows
 from graphics.rasterization import fill_triangles_rows
@@ -442,27 +444,37 @@ def face_buffer(
     model, view, projection = _check_transform(model, view, projection)
     w = check_int(width, "width", low=1)
     h = check_int(height, "height", low=1)
-    world, f = _to_world(v, f, model)
+    world, f, drawn = _to_world(v, f, model)
     frags = _visible(world, f, view, projection, w, h)
     face = np.full(h * w, -1, dtype=np.int64)
     depth = np.full(h * w, np.inf)
-    face[frags.pixel] = frags.face
+    face[frags.pixel] = drawn[frags.face]
     depth[frags.pixel] = frags.depth
     return face.reshape(h, w), depth.reshape(h, w)
 
 
-def _to_world(v: np.ndarray, f: np.ndarray, model: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """World-space vertices; faces reversed if the model matrix mirrors.
+def _to_world(
+    v: np.ndarray, f: np.ndarray, model: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """World-space vertices, the faces to draw, and their indices among all faces.
 
     A mirror turns counter-clockwise into clockwise, so an outward-facing mesh
-    would be drawn inside out; reversing the faces keeps "front" the outside.
+    would be drawn inside out: the faces are reversed to keep "front" the
+    outside. A face of zero area (``graphics._checks.ZERO_AREA``) covers no
+    pixel and has no normal: it is left out, as :func:`graphics.visibility.zbuffer`
+    leaves out a triangle of zero area (``docs/conventions.md``).
     """
     if model[3, :3].any() or model[3, 3] != 1.0:
         raise ValueError(f"model must be affine (last row 0, 0, 0, 1); got {model[3].tolist()}")
     world = v @ model[:3, :3].T + model[:3, 3]
     if np.linalg.det(model[:3, :3]) < 0:
         f = f[:, ::-1]
-    return world, f
+    corners = world[f]
+    e1, e2 = corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0]
+    cross = np.cross(e1, e2)
+    flat = is_zero_area(np.sqrt(dot_rows(cross, cross)), dot_rows(e1, e1) + dot_rows(e2, e2))
+    drawn = np.flatnonzero(~flat)
+    return world, (f if len(drawn) == len(f) else f[drawn]), drawn
 
 
 def render(
@@ -482,6 +494,10 @@ def render(
     background: ArrayLike = (0.0, 0.0, 0.0),
 ) -> np.ndarray:
     """Draw a lit triangle mesh: transform, clip, cull, z-buffer, shade.
+
+    A face of zero area covers no pixel and has no normal: it is left out,
+    as :func:`graphics.visibility.zbuffer` leaves out a zero-area triangle
+    (the course's one rule for zero area, ``docs/conventions.md``).
 
     The stages are those of the module's description: model to world (for
     lighting) and to clip space, clipping against the near plane, perspective
@@ -538,8 +554,8 @@ def render(
     Raises
     ------
     ValueError
-        If a shape is wrong, an index is out of range, a face has zero area
-        (it has no normal), ``shading`` is unknown, ``texture`` comes without
+        If a shape is wrong, an index is out of range, ``shading`` is
+        unknown, ``texture`` comes without
         ``uv``, a size is not a positive integer, ``model`` is not affine,
         ``view`` not invertible, or ``lights`` / ``material`` are of the wrong
         kind (checked before anything is drawn, so also when nothing is
@@ -575,12 +591,12 @@ def render(
     lights = check_lighting(lights, material)
     tex, coords = _check_texture(texture, uv, len(v), len(f))
     back = check_range(check_vector(background, "background", 3), "background", 0.0, 1.0)
-    if abs(np.linalg.det(view)) < 1e-12:
-        raise ValueError("view must be invertible; got a singular matrix")
+    check_invertible(view, "view")
 
-    # 1. Model to world, where the lighting happens. Normals come first: a
-    # zero-area face has none and raises, even if unseen.
-    world, f = _to_world(v, f, model)
+    # 1. Model to world, where the lighting happens, without the faces of zero area.
+    world, f, drawn = _to_world(v, f, model)
+    if coords is not None and coords.ndim == 3:
+        coords = coords[drawn]
     normals = face_normals(world, f) if shading == "flat" else _vertex_normals(world, f)
     eye = np.linalg.solve(view, [0.0, 0.0, 0.0, 1.0])
     eye = eye[:3] / eye[3]

@@ -26,7 +26,14 @@ from typing import Any
 
 import numpy as np
 
-from graphics._checks import check_array, check_choice, check_faces, check_points, check_vector
+from graphics._checks import (
+    check_array,
+    check_choice,
+    check_faces,
+    check_points,
+    check_vector,
+    is_zero_area,
+)
 
 WEIGHTINGS = ("uniform", "area", "inverse_area", "angle", "plane_fit")
 
@@ -67,7 +74,7 @@ def _face_cross(
     cross[1] = e1[2] * e2[0] - e1[0] * e2[2]
     cross[2] = e1[0] * e2[1] - e1[1] * e2[0]
     size = np.sqrt(_dot_rows(cross, cross))
-    degenerate = size <= 8 * np.finfo(np.float64).eps * (_dot_rows(e1, e1) + _dot_rows(e2, e2))
+    degenerate = is_zero_area(size, _dot_rows(e1, e1) + _dot_rows(e2, e2))
     if np.any(degenerate):
         face = int(np.flatnonzero(degenerate)[0])
         raise ValueError(

@@ -38,6 +38,7 @@ from graphics._checks import (
     check_range,
     check_scalar,
     check_vector,
+    is_parallel,
     normalize,
 )
 
@@ -655,7 +656,7 @@ def billboard(position: Any, eye: Any, up: Any) -> np.ndarray:
         raise ValueError(f"eye must differ from position; got both {e}")
     forward = (e - p) / np.linalg.norm(e - p)
     side = np.cross(u, forward)
-    if np.linalg.norm(side) <= 1e-12 * np.linalg.norm(u):
+    if is_parallel(np.linalg.norm(side), np.linalg.norm(u), 1.0):
         raise ValueError(f"up must not be parallel to eye - position {e - p}; got {u}")
     right = side / np.linalg.norm(side)
     matrix = np.eye(4)

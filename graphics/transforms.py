@@ -19,6 +19,7 @@ import numpy as np
 
 from graphics._checks import (
     check_array,
+    check_invertible,
     check_matrix,
     check_scalar,
     check_vector,
@@ -689,13 +690,7 @@ def normal_matrix(matrix: Any) -> np.ndarray:
            [0. , 0. , 1. ]])
     """
     a = check_matrix(matrix, "matrix", (3, 4))[:3, :3]
-    condition = np.linalg.cond(a)
-    if not np.isfinite(condition) or condition > 1e12:
-        raise ValueError(
-            f"matrix must have an invertible upper-left 3x3; got a singular one "
-            f"(condition number {condition:.3g})"
-        )
-    return np.linalg.inv(a).T
+    return np.linalg.inv(check_invertible(a, "matrix's upper-left 3x3")).T
 
 
 # --- What a transformation preserves ------------------------------------------

@@ -26,10 +26,16 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from graphics._checks import check_array, check_int, check_range, check_vector
+from graphics._checks import (
+    check_array,
+    check_int,
+    check_range,
+    check_vector,
+    is_zero_area_triangle,
+)
+from graphics._geometry import barycentric_weights, mix
 from graphics.rasterization import (
     EdgeTable,
-    _barycentric_weights,
     edge_table,
     fill_polygon,
     fill_triangle,
@@ -493,18 +499,7 @@ def _pixel_colors(colors: np.ndarray, t: int, weights: np.ndarray) -> np.ndarray
     """
     if colors.ndim == 2:
         return colors[t]
-    return _mix(weights, colors[t])
-
-
-def _mix(weights: np.ndarray, values: np.ndarray) -> np.ndarray:
-    """Barycentric mix ``(K, 3) x (3, C) -> (K, C)``, the same arithmetic everywhere."""
-    return weights[:, 0:1] * values[0] + weights[:, 1:2] * values[1] + weights[:, 2:3] * values[2]
-
-
-def _twice_area(tri: np.ndarray) -> float:
-    return (tri[1, 0] - tri[0, 0]) * (tri[2, 1] - tri[0, 1]) - (tri[1, 1] - tri[0, 1]) * (
-        tri[2, 0] - tri[0, 0]
-    )
+    return mix(weights, colors[t])
 
 
 def zbuffer(
@@ -517,8 +512,9 @@ def zbuffer(
     colour are interpolated barycentrically (linearly in window space, which
     is exact for window depth) and written where the depth is smaller than
     the stored one (``GL_LESS``: on equal depth the earlier triangle stays).
-    Triangles of zero area on screen (edge-on) cover no pixel and are
-    skipped.
+    Triangles of zero area on screen (edge-on; the course's one rule for zero
+    area, ``docs/conventions.md``) cover no pixel and are skipped, as
+    :func:`graphics.render.render` skips faces of zero area.
 
     Parameters
     ----------
@@ -562,13 +558,14 @@ def zbuffer(
     width, height = _check_size(width, height)
     image = np.zeros((height, width, 3))
     depth = np.full((height, width), np.inf)
+    flat = is_zero_area_triangle(triangles[:, 0, :2], triangles[:, 1, :2], triangles[:, 2, :2])
     # Triangles overwrite each other: one at a time, each one vectorized.
     for t, tri in enumerate(triangles):
-        if _twice_area(tri) == 0:
+        if flat[t]:
             continue
         pixels, weights = fill_triangle(tri[0, :2], tri[1, :2], tri[2, :2], width, height)
         x, y = pixels[:, 0], pixels[:, 1]
-        z = _mix(weights, tri[:, 2:3])[:, 0]
+        z = mix(weights, tri[:, 2:3])[:, 0]
         nearer = z < depth[y, x]
         x, y = x[nearer], y[nearer]
         depth[y, x] = z[nearer]
@@ -595,7 +592,8 @@ def scanline_render(
     order cannot change inside a piece); with interpenetrating triangles the
     pixels near the intersection line may differ from :func:`zbuffer`. Ties
     go to the lower index, as in the z-buffer. Colours are interpolated per
-    pixel as in :func:`zbuffer`, and the pixel coverage is the same.
+    pixel as in :func:`zbuffer`, and the pixel coverage is the same;
+    triangles of zero area are skipped, as there.
 
     Parameters
     ----------
@@ -629,8 +627,8 @@ def scanline_render(
     colors = _check_colors(colors, len(triangles))
     width, height = _check_size(width, height)
     image = np.zeros((height, width, 3))
-    keep = np.array([_twice_area(t) != 0 for t in triangles], dtype=bool)
-    ids = np.flatnonzero(keep)
+    flat = is_zero_area_triangle(triangles[:, 0, :2], triangles[:, 1, :2], triangles[:, 2, :2])
+    ids = np.flatnonzero(~flat)
     # The global edge table: every edge with its triangle, stored from its
     # lower end exactly as fill_triangle stores it (same crossings).
     owner, y_low, x_low, y_high, dx_dy = [], [], [], [], []
@@ -673,8 +671,8 @@ def scanline_render(
         depth = np.full(present.shape, np.inf)
         for k, t in enumerate(tri):
             verts = triangles[t]
-            w = _barycentric_weights(verts[0], verts[1], verts[2], middle, np.full_like(middle, y))
-            depth[:, k] = np.where(present[:, k], _mix(w, verts[:, 2:3])[:, 0], np.inf)
+            w = barycentric_weights(verts[0], verts[1], verts[2], middle, np.full_like(middle, y))
+            depth[:, k] = np.where(present[:, k], mix(w, verts[:, 2:3])[:, 0], np.inf)
         covered = np.isfinite(depth).any(axis=1)
         # tri is in increasing index order and argmin takes the first of equal
         # depths: ties go to the lower index, as GL_LESS keeps the first drawn.
@@ -683,7 +681,7 @@ def scanline_render(
             t = winner[piece]
             xs = np.arange(start[piece], end[piece])
             verts = triangles[t]
-            w = _barycentric_weights(
+            w = barycentric_weights(
                 verts[0], verts[1], verts[2], xs.astype(np.float64), np.full(len(xs), y)
             )
             image[y, xs] = _pixel_colors(colors, t, w)

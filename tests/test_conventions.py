@@ -133,3 +133,58 @@ def test_everything_returned_is_an_ndarray_of_the_stated_dtype(call, dtype):
 def test_bad_input_names_the_argument():
     with pytest.raises(ValueError, match=r"eye must have shape \(3,\); got \(2,\)"):
         camera.look_at((0.0, 0.0), (0.0, 0.0, 0.0), (0.0, 1.0, 0.0))
+
+
+def test_parallel_is_one_sine_for_the_camera_and_for_picking():
+    from graphics import picking
+
+    # up at an angle of sine 1e-10 to the gaze: parallel; at 1e-8: not.
+    with pytest.raises(ValueError, match="up must not be parallel to the gaze direction"):
+        camera.look_at((0.0, 0.0, 5.0), (0.0, 0.0, 0.0), (1e-10, 0.0, 1.0))
+    camera.look_at((0.0, 0.0, 5.0), (0.0, 0.0, 0.0), (1e-8, 0.0, 1.0))
+    # A ray at the same angles to a triangle's plane: a miss, then a hit.
+    triangle = np.array([[[-1.0, -1.0, 0.0], [1.0, -1.0, 0.0], [0.0, 1.0, 0.0]]])
+    grazing = picking.ray_triangle([-1.0, 0.0, 1e-10], [1.0, 0.0, -1e-10], triangle)
+    assert np.isinf(grazing[0])
+    assert np.isfinite(picking.ray_triangle([-1.0, 0.0, 1e-8], [1.0, 0.0, -1e-8], triangle)[0])
+
+
+def test_zero_area_raises_for_one_triangle_and_draws_nothing_in_a_set():
+    from graphics import polygons, render, shading
+    from graphics.illumination import Light, Material
+
+    a, b, c = [0.0, 0.0], [1.0, 1.0], [2.0, 2.0]
+    for call in (
+        lambda: rasterization.fill_triangle(a, b, c, 4, 4),
+        lambda: polygons.barycentric([0.5, 0.5], a, b, c),
+        lambda: shading.face_normals([[*a, 0.0], [*b, 0.0], [*c, 0.0]], [[0, 1, 2]]),
+    ):
+        with pytest.raises(ValueError, match="non-zero area"):
+            call()
+    flat = [[[*a, 0.5], [*b, 0.5], [*c, 0.5]]]
+    image, depth = visibility.zbuffer(flat, [[1.0, 0.0, 0.0]], 4, 4)
+    assert not image.any() and np.isinf(depth).all()
+    assert not visibility.scanline_render(flat, [[1.0, 0.0, 0.0]], 4, 4).any()
+    drawn = render.render(
+        [[*a, 0.0], [*b, 0.0], [*c, 0.0]],
+        [[0, 1, 2]],
+        model=np.eye(4),
+        view=camera.look_at((0.0, 0.0, 5.0), (0.0, 0.0, 0.0), (0.0, 1.0, 0.0)),
+        projection=camera.perspective(1.0, 1.0, 1.0, 10.0),
+        width=4,
+        height=4,
+        lights=Light([0.0, 0.0, 5.0]),
+        material=Material(),
+    )
+    assert not drawn.any()
+
+
+def test_singular_is_one_condition_number():
+    from graphics import picking
+
+    nearly = np.diag([1.0, 1.0, 1e-13, 1.0])  # condition number 1e13
+    with pytest.raises(ValueError, match="must be invertible; got a singular matrix"):
+        transforms.normal_matrix(nearly)
+    with pytest.raises(ValueError, match="projection @ view must be invertible"):
+        picking.unproject([0.0, 0.0, 0.0], nearly, np.eye(4))
+    transforms.normal_matrix(np.diag([1.0, 1.0, 1e-11, 1.0]))  # 1e11: invertible

@@ -412,18 +412,22 @@ def test_clip_near_bad_arguments_raise_naming_the_argument():
 
 
 @pytest.mark.parametrize("shading", ["flat", "gouraud", "phong"])
-def test_a_zero_area_face_raises_in_every_shading(shading):
+def test_a_zero_area_face_is_left_out_in_every_shading(shading):
+    # The course's one rule: a triangle of zero area covers nothing and is
+    # skipped where triangles are drawn (render, zbuffer, scanline_render).
+    vertices = [[-1, -1, 0], [1, -1, 0], [0, 1, 0], [2, 2, 0], [3, 3, 0]]
+    kwargs = dict(lights=Light([0, 0, 5]), material=Material(), shading=shading)
+    kwargs |= camera_kwargs(8, 8)
+    with_flat = render(vertices, [[0, 1, 2], [0, 0, 3], [2, 3, 4]], **kwargs)
+    without = render(vertices, [[0, 1, 2]], **kwargs)
+    np.testing.assert_allclose(with_flat, without, atol=1e-12)
+    assert with_flat.any()
+
+
+def test_face_buffer_names_faces_by_their_index_among_all_when_some_have_zero_area():
     vertices = [[-1, -1, 0], [1, -1, 0], [0, 1, 0], [2, 2, 0]]
-    faces = [[0, 1, 2], [0, 0, 3]]
-    with pytest.raises(ValueError, match="faces must have non-zero area"):
-        render(
-            vertices,
-            faces,
-            lights=Light([0, 0, 5]),
-            material=Material(),
-            shading=shading,
-            **camera_kwargs(8, 8),
-        )
+    face, _ = face_buffer(vertices, [[0, 0, 3], [0, 1, 2]], **camera_kwargs(8, 8))
+    assert set(np.unique(face).tolist()) == {-1, 1}
 
 
 def test_per_corner_uv_removes_the_seam_smear_of_a_textured_sphere():
@@ -483,15 +487,6 @@ def test_render_checks_lights_and_material_even_when_nothing_is_visible(change, 
     arguments = good_arguments() | camera_kwargs(8, 8, look_at([0, 0, -5], [0, 0, -10], [0, 1, 0]))
     with pytest.raises(ValueError, match=match):
         render(arguments.pop("vertices"), arguments.pop("faces"), **arguments | change)
-
-
-def test_a_zero_area_face_raises_even_when_nothing_is_drawn():
-    vertices = [[-1, -1, 0], [1, -1, 0], [0, 1, 0], [2, 2, 0]]
-    behind = camera_kwargs(8, 8, look_at([0, 0, -5], [0, 0, -10], [0, 1, 0]))
-    with pytest.raises(ValueError, match="faces must have non-zero area"):
-        render(
-            vertices, [[0, 1, 2], [0, 0, 3]], lights=Light([0, 0, 5]), material=Material(), **behind
-        )
 
 
 @pytest.mark.parametrize("shading", ["gouraud", "phong"])

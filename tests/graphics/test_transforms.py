@@ -411,7 +411,9 @@ def test_normal_matrix_differs_from_the_matrix_under_non_uniform_scaling():
 
 
 def test_normal_matrix_rejects_a_singular_matrix():
-    with pytest.raises(ValueError, match="matrix must have an invertible upper-left 3x3"):
+    with pytest.raises(
+        ValueError, match=r"matrix's upper-left 3x3 must be invertible; got a singular matrix"
+    ):
         tf.normal_matrix(tf.scaling(1, 0, 1))
 
 
