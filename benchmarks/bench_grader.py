@@ -120,3 +120,70 @@ def run(table: Table) -> None:
                 note=f"ms per solution notebook, 1 worker: {per}",
             ),
         )
+    run_class_report(table)
+
+
+def _synthetic_class(folder: Path, size: int) -> list:
+    """``size`` graded rows of notebook 01 (cases and all), each with a notebook on disk.
+
+    The notebooks are the example class's, copied round-robin with a comment of
+    their own in every cell (so no two texts are equal and nothing is cached),
+    so the similarity check meets many near-identical copies (boilerplate).
+    """
+    import json
+    from grader.grade import grade_one
+
+    learners = sorted(p.name for p in EXAMPLES.iterdir() if p.name != "cy")
+    graded = {
+        name: grade_one(EXAMPLES / name / NOTEBOOK.name, name=name, timeout=2)
+        for name in learners
+    }
+    rows = []
+    for i in range(size):
+        name = learners[i % len(learners)]
+        target = folder / f"learner{i:04d}" / NOTEBOOK.name
+        target.parent.mkdir(parents=True)
+        node = json.loads((EXAMPLES / name / NOTEBOOK.name).read_text())
+        for cell in node["cells"]:
+            if cell["cell_type"] == "code":
+                source = "".join(cell["source"])
+                cell["source"] = source.replace("\n", f"  # learner {i}\n", 1)
+        target.write_text(json.dumps(node))
+        row = graded[name]
+        rows.append(
+            type(row)(
+                f"learner{i:04d}",
+                row.notebook,
+                str(target),
+                row.questions,
+                row.warnings,
+                row.error,
+                row.sandbox,
+                row.walls,
+                row.seconds,
+            )
+        )
+    return rows
+
+
+def run_class_report(table: Table) -> None:
+    from grader import similarity
+    from grader.report import klass
+
+    with tempfile.TemporaryDirectory(prefix="bench-class-") as tmp:
+        rows = _synthetic_class(Path(tmp), 1000)
+        start = time.perf_counter()
+        data = klass.summary(rows, similarity.find(rows))
+        klass.page(data)
+        wall = time.perf_counter() - start
+    _print(
+        table,
+        Row(
+            "class report, 1,000 submissions of 01",
+            wall,
+            "goal: 10 s",
+            10.0,
+            goal="< 1x",
+            note=f"{len(data['similar']['pairs'])} pairs flagged (copies of copies)",
+        ),
+    )

@@ -2,8 +2,8 @@
 
 Each learner's graded functions (the last definition of each name the suite
 grades, docstring left out) are fingerprinted with copydetect's winnowing:
-the code is tokenized by Pygments, names become ``V`` or ``F`` and strings
-``S`` (so renaming variables changes nothing), and hashes of every
+the code is tokenized (names become ``V`` and strings ``S``, so renaming
+variables changes nothing; see :func:`normalized`), and hashes of every
 :data:`K`-character window are winnowed to a few per :data:`WINDOW`-character
 stretch.
 
@@ -35,11 +35,15 @@ graded code with each other, which is why it is removed.
 from __future__ import annotations
 
 import ast
+import functools
 import importlib
 import inspect
 import io
+import keyword
+import tokenize
 from collections import Counter, defaultdict
 from collections.abc import Sequence
+from dataclasses import dataclass
 from itertools import combinations
 from typing import Any
 
@@ -115,10 +119,48 @@ def reference_functions(modules: Sequence[str], names: set[str]) -> dict[str, st
     return found
 
 
-def _fingerprint(code: str) -> Any:
-    from copydetect import CodeFingerprint
+@dataclass(frozen=True)
+class Fingerprint:
+    """copydetect's winnowed fingerprints of one text: hashes and where each one starts."""
 
-    return CodeFingerprint("code.py", K, WINDOW, fp=io.StringIO(code), language="python")
+    hashes: frozenset[int]
+    hash_idx: dict[int, list[int]]
+    k: int = K
+
+
+def normalized(code: str) -> str:
+    r"""Python code as copydetect compares it: names ``V``, strings ``S``, no layout or comments.
+
+    Python's own tokenizer does what copydetect does with Pygments, about five
+    times faster (the class report of a large class spends its time here).
+    Keywords stay, so the shape of the code counts and its names do not.
+
+    Examples
+    --------
+    >>> normalized("total = f(x, 'a')  # sum\nreturn total")
+    'V=V(V,S)returnV'
+    """
+    out = []
+    skip = {tokenize.COMMENT, tokenize.NL, tokenize.NEWLINE, tokenize.INDENT, tokenize.DEDENT}
+    try:
+        for token in tokenize.generate_tokens(io.StringIO(code).readline):
+            if token.type == tokenize.NAME:
+                out.append(token.string if keyword.iskeyword(token.string) else "V")
+            elif token.type == tokenize.STRING:
+                out.append("S")
+            elif token.type not in skip and token.type != tokenize.ENDMARKER:
+                out.append(token.string)
+    except (tokenize.TokenError, IndentationError, SyntaxError):
+        pass
+    return "".join(out)
+
+
+@functools.lru_cache(maxsize=4096)
+def _fingerprint(code: str) -> Fingerprint:
+    from copydetect.utils import get_document_fingerprints
+
+    hashes, index = get_document_fingerprints(normalized(code), K, WINDOW)
+    return Fingerprint(frozenset(int(h) for h in hashes), {int(h): i for h, i in index.items()})
 
 
 def _own_share(mine: Any, theirs: set[int], common: set[int]) -> tuple[float, int]:
@@ -182,7 +224,7 @@ def find(
         common = {h for h, n in counts.items() if n > common_limit(len(prints))}
         reference = reference_functions(suite.reference_modules, names)
         reference_print = _fingerprint("\n\n".join(reference[n] for n in sorted(reference)))
-        for a, b in combinations(sorted(prints), 2):
+        for a, b in _candidates(prints, common):
             share_a, shared_a = _own_share(prints[a], prints[b].hashes, common)
             share_b, shared_b = _own_share(prints[b], prints[a].hashes, common)
             if min(share_a, share_b) >= THRESHOLD and min(shared_a, shared_b) >= MIN_SHARED:
@@ -221,6 +263,20 @@ def find(
         "pairs": pairs,
         "reference": copies,
     }
+
+
+def _candidates(prints: dict[str, Any], common: set[int]) -> list[tuple[str, str]]:
+    """The pairs of learners that share at least one fingerprint that is not boilerplate.
+
+    Each such fingerprint is held by at most :func:`common_limit` learners, so this
+    costs about the class's size times that limit, not the class's size squared.
+    """
+    holders: dict[int, list[str]] = defaultdict(list)
+    for learner in sorted(prints):
+        for h in prints[learner].hashes - common:
+            holders[h].append(learner)
+    pairs = {pair for held in holders.values() for pair in combinations(held, 2)}
+    return sorted(pairs)
 
 
 def _side_by_side(a: dict[str, str], b: dict[str, str]) -> list[dict[str, Any]]:
