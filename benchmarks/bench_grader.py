@@ -131,6 +131,7 @@ def _synthetic_class(folder: Path, size: int) -> list:
     so the similarity check meets many near-identical copies (boilerplate).
     """
     import json
+
     from grader.grade import grade_one
 
     learners = sorted(p.name for p in EXAMPLES.iterdir() if p.name != "cy")
