@@ -52,6 +52,52 @@ def note(text: str, *, error: bool = False) -> None:
     display(_Note(text, error=error))
 
 
+LABEL_WIDTH = "11em"
+CONTROL_WIDTH = "36em"
+
+
+def wide_label() -> dict[str, dict[str, str]]:
+    """Keyword arguments giving a control's label the room it needs.
+
+    ipywidgets cuts a description at about 10 characters ("eye azim…"); a demo
+    writes ``FloatSlider(..., description="eye azimuth (°)", **wide_label())``,
+    so every label of the course gets ``LABEL_WIDTH`` and the slider beside it
+    keeps its length. Fresh dictionaries each call: nothing is shared.
+
+    Examples
+    --------
+    >>> wide_label()
+    {'style': {'description_width': '11em'}, 'layout': {'width': '36em'}}
+    """
+    return {"style": {"description_width": LABEL_WIDTH}, "layout": {"width": CONTROL_WIDTH}}
+
+
+def fixed_size_figures() -> None:
+    """Show every inline figure at exactly its ``figsize``, so it keeps its size as sliders move.
+
+    JupyterLab's inline backend crops each figure to its drawn content
+    (``bbox_inches="tight"``): a longer title or tick label then changes the
+    picture's size, and the cell's output jumps on every slider move. A demo
+    notebook calls this once in its first demo cell. Outside an IPython kernel
+    with the inline backend it does nothing.
+
+    Examples
+    --------
+    >>> fixed_size_figures()  # plain python: nothing to configure
+    """
+    try:
+        from IPython import get_ipython
+        from matplotlib_inline.config import InlineBackend
+    except ImportError:  # no IPython: no inline figures to configure
+        return
+    shell = get_ipython()
+    if shell is None:
+        return
+    config = InlineBackend.instance(parent=shell)
+    # Setting the trait makes matplotlib_inline register the figure formatter again.
+    config.print_figure_kwargs = {**config.print_figure_kwargs, "bbox_inches": None}
+
+
 def attempt(function: Callable[..., Any], *args: Any, **kwargs: Any) -> Any:
     """Call a learner's ``function``; on failure show why and return ``None``.
 
