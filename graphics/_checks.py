@@ -17,8 +17,32 @@ from collections.abc import Iterable
 from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from graphics._geometry import twice_area
+
+__all__ = [
+    "format_shape",
+    "shape_matches",
+    "check_array",
+    "check_points",
+    "check_vector",
+    "check_matrix",
+    "check_scalar",
+    "check_int",
+    "check_choice",
+    "check_range",
+    "check_nonzero",
+    "normalize",
+    "check_faces",
+    "PARALLEL_SINE",
+    "ZERO_AREA",
+    "SINGULAR_CONDITION",
+    "is_parallel",
+    "is_zero_area",
+    "check_invertible",
+    "is_zero_area_triangle",
+]
 
 Shape = tuple[int | str | type(Ellipsis), ...]
 
@@ -45,7 +69,7 @@ def shape_matches(actual: tuple[int, ...], shape: Shape) -> bool:
 
 
 def check_array(
-    x: Any,
+    x: ArrayLike,
     name: str,
     shape: Shape | Iterable[Shape] | None = None,
     *,
@@ -116,7 +140,7 @@ def _is_single_pattern(shape: Any) -> bool:
     )
 
 
-def check_points(points: Any, name: str, dim: int | tuple[int, ...]) -> np.ndarray:
+def check_points(points: ArrayLike, name: str, dim: int | tuple[int, ...]) -> np.ndarray:
     """Check a point set of shape ``(N, dim)``; ``dim`` may list several sizes.
 
     Examples
@@ -132,7 +156,7 @@ def check_points(points: Any, name: str, dim: int | tuple[int, ...]) -> np.ndarr
     return check_array(points, name, [("N", d) for d in dims])
 
 
-def check_vector(v: Any, name: str, size: int) -> np.ndarray:
+def check_vector(v: ArrayLike, name: str, size: int) -> np.ndarray:
     """Check one vector of shape ``(size,)``.
 
     Examples
@@ -143,7 +167,7 @@ def check_vector(v: Any, name: str, size: int) -> np.ndarray:
     return check_array(v, name, (size,))
 
 
-def check_matrix(m: Any, name: str, size: int | tuple[int, ...]) -> np.ndarray:
+def check_matrix(m: ArrayLike, name: str, size: int | tuple[int, ...]) -> np.ndarray:
     """Check a square matrix of shape ``(size, size)``; ``size`` may list several.
 
     Examples
@@ -160,7 +184,7 @@ def check_matrix(m: Any, name: str, size: int | tuple[int, ...]) -> np.ndarray:
 
 
 def check_scalar(
-    x: Any,
+    x: ArrayLike,
     name: str,
     *,
     low: float | None = None,
@@ -302,7 +326,7 @@ def _num(x: float) -> str:
     return f"{x:g}"
 
 
-def check_faces(faces: Any, count: int, what: str = "vertices") -> np.ndarray:
+def check_faces(faces: ArrayLike, count: int, what: str = "vertices") -> np.ndarray:
     """Check triangles of whole-number indices into ``count`` items; return them as int64.
 
     Examples
@@ -374,7 +398,7 @@ or a transformed normal would be mostly rounding error.
 """
 
 
-def is_parallel(cross_length: Any, length_a: Any, length_b: Any) -> np.ndarray:
+def is_parallel(cross_length: ArrayLike, length_a: ArrayLike, length_b: ArrayLike) -> np.ndarray:
     """Whether two directions are parallel: ``|a × b| <= PARALLEL_SINE |a| |b|``.
 
     Also the test for a direction parallel to a plane, with ``|a · n|`` in
@@ -388,7 +412,7 @@ def is_parallel(cross_length: Any, length_a: Any, length_b: Any) -> np.ndarray:
     return np.asarray(cross_length) <= PARALLEL_SINE * np.asarray(length_a) * length_b
 
 
-def is_zero_area(twice_area: Any, edges_squared: Any, terms: int = 1) -> np.ndarray:
+def is_zero_area(twice_area: ArrayLike, edges_squared: ArrayLike, terms: int = 1) -> np.ndarray:
     """Whether a triangle (or polygon) has zero area up to rounding (see :data:`ZERO_AREA`).
 
     Parameters

@@ -17,6 +17,7 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from graphics._checks import (
     check_array,
@@ -41,7 +42,7 @@ __all__ = [
 # --- The camera (view) transformation ----------------------------------------
 
 
-def look_at(eye: Any, center: Any, up: Any) -> np.ndarray:
+def look_at(eye: ArrayLike, center: ArrayLike, up: ArrayLike) -> np.ndarray:
     """The view matrix of a camera at ``eye`` looking at ``center`` (gluLookAt).
 
     The camera frame, as gluLookAt builds it (the lecture's formulas,
@@ -231,7 +232,7 @@ def orthographic(
 # --- Projections onto a plane -------------------------------------------------
 
 
-def parallel_projection(v: Any, q: Any, n: Any) -> np.ndarray:
+def parallel_projection(v: ArrayLike, q: ArrayLike, n: ArrayLike) -> np.ndarray:
     """Projection along direction ``v`` onto the plane through ``q`` with normal ``n``.
 
     The lecture's matrix::
@@ -286,7 +287,7 @@ def parallel_projection(v: Any, q: Any, n: Any) -> np.ndarray:
     return m
 
 
-def perspective_projection(q: Any, n: Any) -> np.ndarray:
+def perspective_projection(q: ArrayLike, n: ArrayLike) -> np.ndarray:
     """Projection from the origin (the eye) onto the plane through ``q`` with normal ``n``.
 
     The lecture's matrix::
@@ -340,7 +341,9 @@ def perspective_projection(q: Any, n: Any) -> np.ndarray:
 # --- Window (pixel) coordinates and NDC ---------------------------------------
 
 
-def _broadcast_pair(a: Any, b: Any, names: tuple[str, str]) -> tuple[np.ndarray, np.ndarray]:
+def _broadcast_pair(
+    a: ArrayLike, b: ArrayLike, names: tuple[str, str]
+) -> tuple[np.ndarray, np.ndarray]:
     x = check_array(a, names[0])
     y = check_array(b, names[1])
     try:
@@ -357,7 +360,7 @@ def _scalars_or_arrays(x: np.ndarray, y: np.ndarray) -> tuple[Any, Any]:
     return x, y
 
 
-def pixel_to_ndc(px: Any, py: Any, width: int, height: int) -> tuple[Any, Any]:
+def pixel_to_ndc(px: ArrayLike, py: ArrayLike, width: int, height: int) -> tuple[Any, Any]:
     """Normalized device coordinates of a window position (the first step of picking).
 
     x = 2 · px / width − 1 and y = 1 − 2 · py / height: the window's
@@ -396,7 +399,7 @@ def pixel_to_ndc(px: Any, py: Any, width: int, height: int) -> tuple[Any, Any]:
     return _scalars_or_arrays(2.0 * x / w - 1.0, 1.0 - 2.0 * y / h)
 
 
-def ndc_to_pixel(x: Any, y: Any, width: int, height: int) -> tuple[Any, Any]:
+def ndc_to_pixel(x: ArrayLike, y: ArrayLike, width: int, height: int) -> tuple[Any, Any]:
     """The window position of NDC (x, y); the inverse of :func:`pixel_to_ndc`.
 
     px = (x + 1) · width / 2 and py = (1 − y) · height / 2. The result is

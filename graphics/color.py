@@ -27,9 +27,9 @@ RGB values are floats in [0, 1]; HSV has h in degrees [0, 360), s and v in
 from __future__ import annotations
 
 import math
-from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from graphics._checks import check_array, check_int, check_range, check_scalar
 
@@ -63,12 +63,12 @@ LUMA_WEIGHTS = (0.299, 0.587, 0.114)
 _CHUNK = 2**15
 
 
-def _unit_array(x: Any, name: str, shape: Any = None) -> np.ndarray:
+def _unit_array(x: ArrayLike, name: str, shape: ArrayLike = None) -> np.ndarray:
     """An array of floats in [0, 1] (colours, intensities, grey images)."""
     return check_range(check_array(x, name, shape), name, 0.0, 1.0)
 
 
-def _integer_array(x: Any, name: str, low: int, high: int) -> np.ndarray:
+def _integer_array(x: ArrayLike, name: str, low: int, high: int) -> np.ndarray:
     """An array of integers in [low, high]; floats are refused rather than truncated."""
     arr = np.asarray(x)
     if arr.dtype.kind not in "iu":
@@ -117,7 +117,7 @@ def intensity_levels(n: int, i0: float) -> np.ndarray:
     return i0 ** (1.0 - np.arange(n) / (n - 1))
 
 
-def gamma_encode(linear: Any, gamma: float = 2.2) -> np.ndarray:
+def gamma_encode(linear: ArrayLike, gamma: float = 2.2) -> np.ndarray:
     """Gamma-correct linear intensities for a display: ``linear ** (1 / gamma)``.
 
     A display shows ``value ** gamma``; encoding first makes what it shows
@@ -149,7 +149,7 @@ def gamma_encode(linear: Any, gamma: float = 2.2) -> np.ndarray:
     return np.asarray(_unit_array(linear, "linear") ** (1.0 / gamma))
 
 
-def gamma_decode(encoded: Any, gamma: float = 2.2) -> np.ndarray:
+def gamma_decode(encoded: ArrayLike, gamma: float = 2.2) -> np.ndarray:
     """Undo :func:`gamma_encode`: ``encoded ** gamma``.
 
     Parameters
@@ -183,7 +183,7 @@ def gamma_decode(encoded: Any, gamma: float = 2.2) -> np.ndarray:
 # --------------------------------------------------------------------------
 
 
-def rgb_to_hsv(rgb: Any) -> np.ndarray:
+def rgb_to_hsv(rgb: ArrayLike) -> np.ndarray:
     """Convert RGB colours to HSV, by the lecture's pseudocode, vectorized.
 
     ``v = max(r, g, b)``, ``s = (max - min) / max`` and the hue is the 60°
@@ -252,7 +252,7 @@ _SECTOR_CHANNELS = np.array(
 )
 
 
-def hsv_to_rgb(hsv: Any) -> np.ndarray:
+def hsv_to_rgb(hsv: ArrayLike) -> np.ndarray:
     """Convert HSV colours to RGB, the inverse of :func:`rgb_to_hsv`.
 
     The hue's sector ``i = floor(h / 60)`` and fraction ``f`` give the three
@@ -297,7 +297,7 @@ def hsv_to_rgb(hsv: Any) -> np.ndarray:
     return np.take_along_axis(values, channels, axis=-1)
 
 
-def lerp_hsv(c0: Any, c1: Any, t: Any) -> np.ndarray:
+def lerp_hsv(c0: ArrayLike, c1: ArrayLike, t: ArrayLike) -> np.ndarray:
     """Interpolate between two RGB colours in HSV, the hue along the shorter arc.
 
     Both colours are converted to HSV; s and v move linearly, the hue moves by
@@ -358,7 +358,7 @@ def lerp_hsv(c0: Any, c1: Any, t: Any) -> np.ndarray:
 # --------------------------------------------------------------------------
 
 
-def to_gray(rgb: Any) -> np.ndarray:
+def to_gray(rgb: ArrayLike) -> np.ndarray:
     """Return the luma of RGB colours: ``0.299 r + 0.587 g + 0.114 b`` (Rec. 601).
 
     Parameters
@@ -386,7 +386,7 @@ def to_gray(rgb: Any) -> np.ndarray:
     return np.asarray(np.minimum(rgb @ np.array(LUMA_WEIGHTS), 1.0))
 
 
-def quantize(image: Any, levels: int) -> np.ndarray:
+def quantize(image: ArrayLike, levels: int) -> np.ndarray:
     """Round every value to the nearest of ``levels`` equally spaced values in [0, 1].
 
     The allowed values are ``k / (levels - 1)``, ``k = 0 .. levels - 1``;
@@ -419,14 +419,14 @@ def quantize(image: Any, levels: int) -> np.ndarray:
     return np.asarray(np.rint(image * steps) / steps)
 
 
-def _palette(palette: Any) -> np.ndarray:
+def _palette(palette: ArrayLike) -> np.ndarray:
     palette = check_array(palette, "palette", ("K", "C"))
     if palette.shape[0] == 0:
         raise ValueError(f"palette must have at least one colour; got shape {palette.shape}")
     return palette
 
 
-def nearest_palette(image: Any, palette: Any) -> np.ndarray:
+def nearest_palette(image: ArrayLike, palette: ArrayLike) -> np.ndarray:
     """Return, for every pixel, the index of the nearest palette colour (a lookup table).
 
     Nearest is in Euclidean distance in RGB (or whatever the channels are);
@@ -468,7 +468,7 @@ def nearest_palette(image: Any, palette: Any) -> np.ndarray:
     return out.reshape(image.shape[:-1])
 
 
-def apply_palette(indices: Any, palette: Any) -> np.ndarray:
+def apply_palette(indices: ArrayLike, palette: ArrayLike) -> np.ndarray:
     """Look the colours up: ``palette[indices]``.
 
     Parameters
@@ -503,7 +503,7 @@ def apply_palette(indices: Any, palette: Any) -> np.ndarray:
     return palette[indices]
 
 
-def median_cut(image: Any, n: int) -> np.ndarray:
+def median_cut(image: ArrayLike, n: int) -> np.ndarray:
     """Choose a palette of ``n`` colours for an image by median cut.
 
     Start with one box holding every pixel; repeatedly take the box whose
@@ -572,7 +572,7 @@ def median_cut(image: Any, n: int) -> np.ndarray:
 # --------------------------------------------------------------------------
 
 
-def to_uint8(rgb: Any) -> np.ndarray:
+def to_uint8(rgb: ArrayLike) -> np.ndarray:
     """Store colours in 8 bits a channel: ``rint(255 * x)`` as ``uint8``.
 
     Rounds to the nearest of the 256 codes (halfway rounds to even, which
@@ -601,7 +601,7 @@ def to_uint8(rgb: Any) -> np.ndarray:
     return np.asarray(np.rint(_unit_array(rgb, "rgb") * 255.0).astype(np.uint8))
 
 
-def from_uint8(rgb8: Any) -> np.ndarray:
+def from_uint8(rgb8: ArrayLike) -> np.ndarray:
     """Turn 8-bit codes back into floats: ``code / 255``.
 
     Parameters
@@ -627,7 +627,7 @@ def from_uint8(rgb8: Any) -> np.ndarray:
     return np.asarray(_integer_array(rgb8, "rgb8", 0, 255) / 255.0)
 
 
-def pack_rgba(rgba: Any) -> np.ndarray:
+def pack_rgba(rgba: ArrayLike) -> np.ndarray:
     """Pack RGBA colours into one 32-bit word each, ``0xRRGGBBAA``.
 
     Each channel is stored as by :func:`to_uint8`.
@@ -657,7 +657,7 @@ def pack_rgba(rgba: Any) -> np.ndarray:
     return np.asarray(packed, dtype=np.uint32)
 
 
-def unpack_rgba(packed: Any) -> np.ndarray:
+def unpack_rgba(packed: ArrayLike) -> np.ndarray:
     """Unpack ``0xRRGGBBAA`` words into float RGBA colours (inverse of :func:`pack_rgba`).
 
     Parameters
@@ -685,7 +685,7 @@ def unpack_rgba(packed: Any) -> np.ndarray:
     return ((words[..., None] >> shifts) & 0xFF) / 255.0
 
 
-def alpha_over(src_rgba: Any, dst_rgba: Any) -> np.ndarray:
+def alpha_over(src_rgba: ArrayLike, dst_rgba: ArrayLike) -> np.ndarray:
     """Composite ``src`` over ``dst`` (Porter-Duff "over") on straight alpha.
 
     Alpha is the opacity (0 transparent, 1 opaque). The colours are
@@ -778,11 +778,11 @@ def bayer_matrix(n: int) -> np.ndarray:
     return matrix
 
 
-def _gray_image(gray: Any) -> np.ndarray:
+def _gray_image(gray: ArrayLike) -> np.ndarray:
     return _unit_array(gray, "gray", ("H", "W"))
 
 
-def dither_ordered(gray: Any, levels: int = 2, n: int = 4) -> np.ndarray:
+def dither_ordered(gray: ArrayLike, levels: int = 2, n: int = 4) -> np.ndarray:
     """Ordered dithering with an n×n Bayer matrix tiled over the image.
 
     Each value is scaled to ``levels - 1`` steps; its fractional part is
@@ -826,7 +826,7 @@ def dither_ordered(gray: Any, levels: int = 2, n: int = 4) -> np.ndarray:
     return np.minimum(base + (scaled - base > thresholds), steps) / steps
 
 
-def dither_floyd_steinberg(gray: Any, levels: int = 2) -> np.ndarray:
+def dither_floyd_steinberg(gray: ArrayLike, levels: int = 2) -> np.ndarray:
     """Floyd-Steinberg error diffusion, scanning each row left to right.
 
     Each pixel (its value plus the error it received) is rounded to the
@@ -904,7 +904,7 @@ def _halftone_ranks(cell: int) -> np.ndarray:
     return ranks.reshape(cell, cell)
 
 
-def halftone(gray: Any, cell: int = 3) -> np.ndarray:
+def halftone(gray: ArrayLike, cell: int = 3) -> np.ndarray:
     """Halftone approximation: each pixel becomes a cell×cell pattern of black and white.
 
     Pattern ``k`` (``k = 0 .. cell²``) has ``k`` white dots, so one bit per

@@ -22,7 +22,6 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -50,12 +49,12 @@ __all__ = [
 ]
 
 
-def _directions(x: Any, name: str) -> np.ndarray:
+def _directions(x: ArrayLike, name: str) -> np.ndarray:
     """Unit vectors from one vector (3,) or rows (N, 3)."""
     return normalize(check_array(x, name, [(3,), ("N", 3)]), name)
 
 
-def reflect(l: Any, n: Any) -> np.ndarray:  # noqa: E741 - the lecture's name
+def reflect(l: ArrayLike, n: ArrayLike) -> np.ndarray:  # noqa: E741 - the lecture's name
     """Reflect ``l`` about the normal ``n``: ``r = 2 (n·l) n - l``.
 
     ``n`` is normalized first (the formula needs a unit normal); ``l`` is
@@ -102,24 +101,24 @@ def _rows(x: np.ndarray) -> np.ndarray:
     return x if x.ndim == 1 else np.ascontiguousarray(x.T)
 
 
-def _channels(x: Any, name: str, high: float = np.inf) -> np.ndarray:
+def _channels(x: ArrayLike, name: str, high: float = np.inf) -> np.ndarray:
     """An intensity or coefficient: a scalar or an RGB triple, non-negative."""
     return check_range(check_array(x, name, [(), (3,)]), name, 0.0, high)
 
 
 def phong_intensity(
-    n: Any,
-    l: Any,  # noqa: E741 - the lecture's name
-    v: Any,
-    ia: Any,
-    id: Any,
-    is_: Any,
-    ka: Any,
-    kd: Any,
-    ks: Any,
+    n: ArrayLike,
+    l: ArrayLike,  # noqa: E741 - the lecture's name
+    v: ArrayLike,
+    ia: ArrayLike,
+    id: ArrayLike,
+    is_: ArrayLike,
+    ka: ArrayLike,
+    kd: ArrayLike,
+    ks: ArrayLike,
     shininess: float,
-    ke: Any = 0.0,
-    f_att: Any = 1.0,
+    ke: ArrayLike = 0.0,
+    f_att: ArrayLike = 1.0,
 ) -> np.ndarray:
     """The Phong illumination equation with emission and attenuation.
 
@@ -203,7 +202,7 @@ def phong_intensity(
 
 
 def attenuation(
-    distance: Any, constant: float = 0.0, linear: float = 0.0, quadratic: float = 1.0
+    distance: ArrayLike, constant: float = 0.0, linear: float = 0.0, quadratic: float = 1.0
 ) -> np.ndarray:
     """Light-source attenuation ``min(1, 1 / (c + l·d + q·d²))``.
 
@@ -254,7 +253,7 @@ def _frozen(x: np.ndarray) -> np.ndarray:
     return x
 
 
-def _rgb(x: Any, name: str, high: float = np.inf) -> np.ndarray:
+def _rgb(x: ArrayLike, name: str, high: float = np.inf) -> np.ndarray:
     """A scalar or an RGB triple stored as a read-only array of shape (3,)."""
     return _frozen(np.broadcast_to(_channels(x, name, high), (3,)).copy())
 
@@ -292,11 +291,11 @@ class Light:
     array([0.1, 0.1, 0.1])
     """
 
-    position: Any
-    ambient: Any = 0.1
-    diffuse: Any = 1.0
-    specular: Any = 1.0
-    attenuation: Any = (1.0, 0.0, 0.0)
+    position: ArrayLike
+    ambient: ArrayLike = 0.1
+    diffuse: ArrayLike = 1.0
+    specular: ArrayLike = 1.0
+    attenuation: ArrayLike = (1.0, 0.0, 0.0)
 
     def __post_init__(self) -> None:
         set_ = object.__setattr__
@@ -338,11 +337,11 @@ class Material:
     32.0
     """
 
-    ka: Any = 0.2
-    kd: Any = 0.7
-    ks: Any = 0.5
+    ka: ArrayLike = 0.2
+    kd: ArrayLike = 0.7
+    ks: ArrayLike = 0.5
     shininess: float = 32.0
-    ke: Any = 0.0
+    ke: ArrayLike = 0.0
 
     def __post_init__(self) -> None:
         for name in ("ka", "kd", "ks", "ke"):
@@ -351,7 +350,11 @@ class Material:
 
 
 def shade(
-    points: Any, normals: Any, eye: Any, lights: Light | Sequence[Light], material: Material
+    points: ArrayLike,
+    normals: ArrayLike,
+    eye: ArrayLike,
+    lights: Light | Sequence[Light],
+    material: Material,
 ) -> np.ndarray:
     """Colour surface points by the Phong model, summed over several coloured lights.
 

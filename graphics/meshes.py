@@ -30,11 +30,20 @@ ones without the seam, which :func:`graphics.render.render` accepts.
 from __future__ import annotations
 
 import os
-from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from graphics._checks import check_array, check_faces, check_int, check_scalar
+
+__all__ = [
+    "cube",
+    "uv_sphere",
+    "torus",
+    "plane",
+    "seamless_uv",
+    "load_obj",
+]
 
 
 def cube() -> tuple[np.ndarray, np.ndarray]:
@@ -312,7 +321,7 @@ def plane(size: float = 2.0, subdivisions: int = 1) -> tuple[np.ndarray, np.ndar
     return vertices, _split_quads(quads).astype(np.int64)
 
 
-def seamless_uv(uv: Any, faces: Any) -> np.ndarray:
+def seamless_uv(uv: ArrayLike, faces: ArrayLike) -> np.ndarray:
     """Per-corner texture coordinates without the wrap-around seam of ``u``.
 
     Shared vertices can hold only one ``u``, so on a closed surface the faces
@@ -441,11 +450,11 @@ def load_obj(path: str | os.PathLike[str]) -> tuple[np.ndarray, np.ndarray]:
     )
 
 
-def _obj_error(path: Any, number: int, raw: str, what: str) -> str:
+def _obj_error(path: ArrayLike, number: int, raw: str, what: str) -> str:
     return f"path {os.fspath(path)!r} line {number}: {what}; got {raw.strip()!r}"
 
 
-def _obj_vertex(fields: list[str], path: Any, number: int, raw: str) -> list[float]:
+def _obj_vertex(fields: list[str], path: ArrayLike, number: int, raw: str) -> list[float]:
     if len(fields) < 3:
         raise ValueError(_obj_error(path, number, raw, "a vertex needs 3 coordinates"))
     try:
@@ -459,7 +468,7 @@ def _obj_vertex(fields: list[str], path: Any, number: int, raw: str) -> list[flo
     return xyz
 
 
-def _obj_index(field: str, count: int, path: Any, number: int, raw: str) -> int:
+def _obj_index(field: str, count: int, path: ArrayLike, number: int, raw: str) -> int:
     """The 0-based vertex index of one face corner ``v``, ``v/vt``, ``v/vt/vn`` or ``v//vn``."""
     parts = field.split("/")
     if len(parts) > 3 or any(

@@ -12,9 +12,8 @@ The lecture's three steps:
 
 from __future__ import annotations
 
-from typing import Any
-
 import numpy as np
+from numpy.typing import ArrayLike
 
 from graphics._checks import (
     check_array,
@@ -26,6 +25,7 @@ from graphics._checks import (
     is_zero_area,
     normalize,
 )
+from graphics._geometry import dot_columns
 from graphics.camera import pixel_to_ndc
 
 __all__ = ["unproject", "pick_ray", "ray_triangle", "pick"]
@@ -38,7 +38,7 @@ RAY_EPSILON = 1e-9
 # --- From the window into the world -------------------------------------------
 
 
-def _inverse_view_projection(view: Any, projection: Any) -> np.ndarray:
+def _inverse_view_projection(view: ArrayLike, projection: ArrayLike) -> np.ndarray:
     v = check_matrix(view, "view", 4)
     p = check_matrix(projection, "projection", 4)
     return np.linalg.inv(check_invertible(p @ v, "projection @ view"))
@@ -57,7 +57,7 @@ def _unproject_rows(ndc: np.ndarray, inverse: np.ndarray) -> np.ndarray:
     return h[:, :3] / w[:, None]
 
 
-def unproject(ndc: Any, view: Any, projection: Any) -> np.ndarray:
+def unproject(ndc: ArrayLike, view: ArrayLike, projection: ArrayLike) -> np.ndarray:
     """The world point whose normalized device coordinates are ``ndc``.
 
     M⁻¹ · (x, y, z, 1), divided by w, with M = projection · view: the
@@ -101,7 +101,7 @@ def unproject(ndc: Any, view: Any, projection: Any) -> np.ndarray:
 
 
 def pick_ray(
-    px: Any, py: Any, width: int, height: int, view: Any, projection: Any
+    px: ArrayLike, py: ArrayLike, width: int, height: int, view: ArrayLike, projection: ArrayLike
 ) -> tuple[np.ndarray, np.ndarray]:
     """The ray through window position (px, py) into the scene.
 
@@ -165,7 +165,7 @@ def pick_ray(
 # --- Ray and triangles ------------------------------------------------------------
 
 
-def ray_triangle(origin: Any, direction: Any, triangles: Any) -> np.ndarray:
+def ray_triangle(origin: ArrayLike, direction: ArrayLike, triangles: ArrayLike) -> np.ndarray:
     """Where the ray origin + t · direction meets each triangle (Möller–Trumbore).
 
     For the triangle (v0, v1, v2) with edges e1 = v1 − v0, e2 = v2 − v0,
@@ -225,8 +225,8 @@ def ray_triangle(origin: Any, direction: Any, triangles: Any) -> np.ndarray:
     e1 = tuple(tri[:, 1, k] - v0[k] for k in range(3))
     e2 = tuple(tri[:, 2, k] - v0[k] for k in range(3))
     n = _cross(e1, e2)
-    n_length = np.sqrt(_dot(n, n))
-    degenerate = is_zero_area(n_length, _dot(e1, e1) + _dot(e2, e2))
+    n_length = np.sqrt(dot_columns(n, n))
+    degenerate = is_zero_area(n_length, dot_columns(e1, e1) + dot_columns(e2, e2))
     if np.any(degenerate):
         index = int(np.flatnonzero(degenerate)[0])
         raise ValueError(
@@ -234,27 +234,23 @@ def ray_triangle(origin: Any, direction: Any, triangles: Any) -> np.ndarray:
             f"{tri[index].tolist()}"
         )
     d = tuple(float(c) for c in d)
-    det = -_dot(n, d)
-    parallel = is_parallel(np.abs(det), np.sqrt(_dot(d, d)), n_length)
+    det = -dot_columns(n, d)
+    parallel = is_parallel(np.abs(det), np.sqrt(dot_columns(d, d)), n_length)
     inverse = 1.0 / np.where(parallel, 1.0, det)
     s = tuple(o[k] - v0[k] for k in range(3))
     m = _cross(s, d)
-    u = _dot(e2, m) * inverse
-    v = -_dot(e1, m) * inverse
-    t = _dot(s, n) * inverse
+    u = dot_columns(e2, m) * inverse
+    v = -dot_columns(e1, m) * inverse
+    t = dot_columns(s, n) * inverse
     hit = ~parallel & (u >= 0.0) & (v >= 0.0) & (u + v <= 1.0) & (t > RAY_EPSILON)
     return np.where(hit, t, np.inf)
-
-
-def _dot(a: tuple, b: tuple) -> np.ndarray:
-    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 
 
 def _cross(a: tuple, b: tuple) -> tuple:
     return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
 
 
-def pick(origin: Any, direction: Any, triangles: Any) -> tuple[int | None, float]:
+def pick(origin: ArrayLike, direction: ArrayLike, triangles: ArrayLike) -> tuple[int | None, float]:
     """The nearest triangle that the ray hits, and where.
 
     Parameters

@@ -42,7 +42,6 @@ from __future__ import annotations
 
 import heapq
 import math
-from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -55,6 +54,17 @@ from graphics._checks import (
     is_zero_area,
     is_zero_area_triangle,
 )
+from graphics._geometry import twice_area
+
+__all__ = [
+    "ccw",
+    "polygon_area",
+    "point_in_triangle",
+    "triangulate_naive",
+    "triangulate",
+    "barycentric",
+    "barycentric_cramer",
+]
 
 _POINT_SHAPES = [(2,), ("N", 2)]
 
@@ -63,7 +73,7 @@ _POINT_SHAPES = [(2,), ("N", 2)]
 # ---------------------------------------------------------------------------
 
 
-def ccw(a: Any, b: Any, c: Any) -> float | np.ndarray:
+def ccw(a: ArrayLike, b: ArrayLike, c: ArrayLike) -> float | np.ndarray:
     """Twice the signed area of the triangle ``abc``: the orientation test.
 
     ``(b - a) × (c - a)``, the z component of the cross product: positive
@@ -105,9 +115,7 @@ def ccw(a: Any, b: Any, c: Any) -> float | np.ndarray:
 
 def _cross(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
     """``(b - a) × (c - a)`` on arrays of shape (..., 2), no checks."""
-    return (b[..., 0] - a[..., 0]) * (c[..., 1] - a[..., 1]) - (b[..., 1] - a[..., 1]) * (
-        c[..., 0] - a[..., 0]
-    )
+    return twice_area(a[..., 0], a[..., 1], b[..., 0], b[..., 1], c[..., 0], c[..., 1])
 
 
 def _check_broadcast(**arrays: np.ndarray) -> tuple[int, ...]:
@@ -122,7 +130,7 @@ def _check_broadcast(**arrays: np.ndarray) -> tuple[int, ...]:
         ) from None
 
 
-def polygon_area(polygon: Any) -> float:
+def polygon_area(polygon: ArrayLike) -> float:
     """Signed area of a polygon by the shoelace formula, positive when counter-clockwise.
 
     ``A = ½ Σ (x_i y_{i+1} − x_{i+1} y_i)``, the sum of the signed areas of
@@ -158,7 +166,7 @@ def polygon_area(polygon: Any) -> float:
     return _shoelace(vertices)
 
 
-def _check_polygon(polygon: Any) -> np.ndarray:
+def _check_polygon(polygon: ArrayLike) -> np.ndarray:
     vertices = check_points(polygon, "polygon", 2)
     if len(vertices) < 3:
         raise ValueError(f"polygon must have at least 3 vertices; got {len(vertices)}")
@@ -176,7 +184,7 @@ def _shoelace(vertices: np.ndarray) -> float:
 # ---------------------------------------------------------------------------
 
 
-def point_in_triangle(p: Any, a: Any, b: Any, c: Any) -> bool | np.ndarray:
+def point_in_triangle(p: ArrayLike, a: ArrayLike, b: ArrayLike, c: ArrayLike) -> bool | np.ndarray:
     """Whether ``p`` lies in the closed triangle ``abc`` (edges and corners included).
 
     ``p`` is inside when the three sub-triangles ``(p, b, c)``,
@@ -240,7 +248,7 @@ def _sub_areas(p: np.ndarray, a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np
 # ---------------------------------------------------------------------------
 
 
-def triangulate_naive(polygon: Any) -> np.ndarray:
+def triangulate_naive(polygon: ArrayLike) -> np.ndarray:
     """Triangulate a simple polygon by ear clipping, the simple O(n³) way.
 
     Walk around the polygon; a vertex is an ear when it is strictly convex
@@ -407,7 +415,7 @@ def triangulate(polygon: ArrayLike) -> np.ndarray:
 
     def turn(a: int, b: int, c: int) -> float:
         """``ccw`` of three vertices: positive where ``b`` is a convex corner."""
-        return (xs[b] - xs[a]) * (ys[c] - ys[a]) - (ys[b] - ys[a]) * (xs[c] - xs[a])
+        return twice_area(xs[a], ys[a], xs[b], ys[b], xs[c], ys[c])
 
     def candidate(v: int) -> tuple[float, int, int, int]:
         """A candidate ear: its diagonal's squared length, the vertex and its neighbours."""
@@ -552,7 +560,7 @@ class _ReflexGrid:
 # ---------------------------------------------------------------------------
 
 
-def _prepare_polygon(polygon: Any) -> tuple[np.ndarray, np.ndarray]:
+def _prepare_polygon(polygon: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
     """Check a polygon and return it counter-clockwise with the original indices."""
     vertices = _check_polygon(polygon)
     repeated = np.all(vertices == np.roll(vertices, -1, axis=0), axis=1)
@@ -610,7 +618,7 @@ def _not_simple(remaining: int) -> ValueError:
 # ---------------------------------------------------------------------------
 
 
-def barycentric(p: Any, a: Any, b: Any, c: Any) -> np.ndarray:
+def barycentric(p: ArrayLike, a: ArrayLike, b: ArrayLike, c: ArrayLike) -> np.ndarray:
     """Barycentric coordinates of ``p`` in the triangle ``abc``, by sub-areas.
 
     The weight of each corner is the area of the sub-triangle opposite it,
@@ -654,7 +662,7 @@ def barycentric(p: Any, a: Any, b: Any, c: Any) -> np.ndarray:
     return _sub_areas(p_, a_, b_, c_) / total
 
 
-def barycentric_cramer(p: Any, a: Any, b: Any, c: Any) -> np.ndarray:
+def barycentric_cramer(p: ArrayLike, a: ArrayLike, b: ArrayLike, c: ArrayLike) -> np.ndarray:
     """Barycentric coordinates of ``p`` in the triangle ``abc``, by Cramer's rule.
 
     ``(α, β, γ)`` solves the 3 × 3 system whose columns are the corners
@@ -709,7 +717,7 @@ def barycentric_cramer(p: Any, a: Any, b: Any, c: Any) -> np.ndarray:
 
 
 def _check_barycentric_args(
-    p: Any, a: Any, b: Any, c: Any
+    p: ArrayLike, a: ArrayLike, b: ArrayLike, c: ArrayLike
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     p_ = check_array(p, "p", _POINT_SHAPES)
     return (p_, *(check_vector(v, name, 2) for v, name in ((a, "a"), (b, "b"), (c, "c"))))

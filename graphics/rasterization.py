@@ -807,7 +807,7 @@ def _expand_spans(y: np.ndarray, start: np.ndarray, end: np.ndarray) -> np.ndarr
 
 
 def fill_triangle(
-    a: np.ndarray, b: np.ndarray, c: np.ndarray, width: int, height: int
+    a: ArrayLike, b: ArrayLike, c: ArrayLike, width: int, height: int
 ) -> tuple[np.ndarray, np.ndarray]:
     """Pixels covered by a triangle and their barycentric weights.
 

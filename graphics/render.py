@@ -77,6 +77,14 @@ from graphics.rasterization import fill_triangles_rows
 from graphics.shading import face_normals, vertex_normals
 from graphics.textures import sample_bilinear
 
+__all__ = [
+    "SHADINGS",
+    "viewport",
+    "clip_near",
+    "face_buffer",
+    "render",
+]
+
 SHADINGS = ("flat", "gouraud", "phong")
 
 # --- Viewport ----------------------------------------------------------------

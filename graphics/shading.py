@@ -22,9 +22,8 @@ right-hand rule (counter-clockwise seen from the front).
 
 from __future__ import annotations
 
-from typing import Any
-
 import numpy as np
+from numpy.typing import ArrayLike
 
 from graphics._checks import (
     check_array,
@@ -34,24 +33,29 @@ from graphics._checks import (
     check_vector,
     is_zero_area,
 )
+from graphics._geometry import dot_columns, dot_rows
+
+__all__ = [
+    "WEIGHTINGS",
+    "face_normals",
+    "vertex_normals",
+    "backface_mask",
+    "interpolate",
+]
 
 WEIGHTINGS = ("uniform", "area", "inverse_area", "angle", "plane_fit")
 
 
-def _check_mesh(vertices: Any, faces: Any) -> tuple[np.ndarray, np.ndarray]:
+def _check_mesh(vertices: ArrayLike, faces: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
     """Check a triangle mesh: float vertices (V, 3) and in-range integer faces (F, 3)."""
     v = check_points(vertices, "vertices", 3)
     f = check_faces(faces, len(v))
     return v, f
 
 
-# The private helpers below hold vectors as (3, K) arrays of x, y, z rows
-# rather than (K, 3) points: every operation is then a long contiguous one,
+# The private helpers below hold vectors as component rows, (3, K) arrays of x, y, z
+# (graphics._geometry), rather than (K, 3) points: every operation is then a long contiguous one,
 # several times faster than np.cross or axis=1 reductions on (K, 3).
-
-
-def _dot_rows(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 
 
 def _face_cross(
@@ -73,8 +77,8 @@ def _face_cross(
     cross[0] = e1[1] * e2[2] - e1[2] * e2[1]
     cross[1] = e1[2] * e2[0] - e1[0] * e2[2]
     cross[2] = e1[0] * e2[1] - e1[1] * e2[0]
-    size = np.sqrt(_dot_rows(cross, cross))
-    degenerate = is_zero_area(size, _dot_rows(e1, e1) + _dot_rows(e2, e2))
+    size = np.sqrt(dot_columns(cross, cross))
+    degenerate = is_zero_area(size, dot_columns(e1, e1) + dot_columns(e2, e2))
     if np.any(degenerate):
         face = int(np.flatnonzero(degenerate)[0])
         raise ValueError(
@@ -83,7 +87,7 @@ def _face_cross(
     return cross, size, e1, e2
 
 
-def face_normals(vertices: Any, faces: Any) -> np.ndarray:
+def face_normals(vertices: ArrayLike, faces: ArrayLike) -> np.ndarray:
     """Unit normal of every triangle, by the right-hand rule on its vertex order.
 
     The normal of face ``(a, b, c)`` is ``(b - a) x (c - a)`` normalized, so it
@@ -137,7 +141,7 @@ def _corner_angles(e1: np.ndarray, e2: np.ndarray, twice_area: np.ndarray) -> np
     where arccos is not -- and |u x w| is twice the face's area at every corner.
     """
     e3 = e2 - e1
-    dots = np.stack([_dot_rows(e1, e2), -_dot_rows(e1, e3), _dot_rows(e2, e3)])
+    dots = np.stack([dot_columns(e1, e2), -dot_columns(e1, e3), dot_columns(e2, e3)])
     return np.arctan2(twice_area, dots)
 
 
@@ -175,7 +179,7 @@ def _plane_fit_normals(v: np.ndarray, f: np.ndarray) -> np.ndarray:
     return vectors[:, :, 0]
 
 
-def vertex_normals(vertices: Any, faces: Any, weighting: str = "angle") -> np.ndarray:
+def vertex_normals(vertices: ArrayLike, faces: ArrayLike, weighting: str = "angle") -> np.ndarray:
     """Unit normal at every vertex from the normals of the faces around it.
 
     The lecture's five ways of combining the faces that share a vertex:
@@ -261,7 +265,7 @@ def vertex_normals(vertices: Any, faces: Any, weighting: str = "angle") -> np.nd
     corner_normals = (weights[None, :, :] * unit[:, None, :]).reshape(3, -1)
     summed = _sum_at(index, corner_normals, len(v))
 
-    length = np.sqrt(_dot_rows(summed, summed))
+    length = np.sqrt(dot_columns(summed, summed))
     # Compare with the summed weights: cancellation leaves rounding noise only.
     total = np.bincount(index, weights=weights.ravel(), minlength=len(v))
     cancelled = length <= 1e-12 * total
@@ -273,12 +277,12 @@ def vertex_normals(vertices: Any, faces: Any, weighting: str = "angle") -> np.nd
     normals = np.ascontiguousarray((summed / length).T)
     if weighting == "plane_fit":
         fitted = _plane_fit_normals(v, f)
-        sign = np.where(np.einsum("ij,ij->i", fitted, normals) < 0, -1.0, 1.0)
+        sign = np.where(dot_rows(fitted, normals) < 0, -1.0, 1.0)
         normals = fitted * sign[:, None]
     return normals
 
 
-def backface_mask(vertices: Any, faces: Any, eye: Any) -> np.ndarray:
+def backface_mask(vertices: ArrayLike, faces: ArrayLike, eye: ArrayLike) -> np.ndarray:
     """Which faces turn their front side towards the eye (the ones to keep).
 
     Face ``(a, b, c)`` with normal ``n`` faces the eye when
@@ -313,10 +317,10 @@ def backface_mask(vertices: Any, faces: Any, eye: Any) -> np.ndarray:
     v, f = _check_mesh(vertices, faces)
     e = check_vector(eye, "eye", 3)
     cross, _, _, _ = _face_cross(v, f)
-    return _dot_rows((e - v[f[:, 0]]).T, cross) > 0
+    return dot_columns((e - v[f[:, 0]]).T, cross) > 0
 
 
-def interpolate(values: Any, bary: Any) -> np.ndarray:
+def interpolate(values: ArrayLike, bary: ArrayLike) -> np.ndarray:
     """Values inside a triangle from its three vertex values and barycentric weights.
 
     The point with weights ``(alpha, beta, gamma)`` gets

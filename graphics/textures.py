@@ -26,9 +26,8 @@ Outside [0, 1] the ``wrap`` mode decides: ``"repeat"`` tiles the texture
 
 from __future__ import annotations
 
-from typing import Any
-
 import numpy as np
+from numpy.typing import ArrayLike
 
 from graphics._checks import (
     check_array,
@@ -42,6 +41,22 @@ from graphics._checks import (
     normalize,
 )
 
+__all__ = [
+    "WRAPS",
+    "cylindrical_uv",
+    "spherical_uv",
+    "sample_nearest",
+    "sample_bilinear",
+    "mipmaps",
+    "mip_level",
+    "sample_trilinear",
+    "bump_normals",
+    "displace",
+    "sphere_map_uv",
+    "billboard",
+    "apply_light_map",
+]
+
 WRAPS = ("repeat", "clamp")
 
 # --------------------------------------------------------------------------
@@ -49,7 +64,7 @@ WRAPS = ("repeat", "clamp")
 # --------------------------------------------------------------------------
 
 
-def cylindrical_uv(points: Any, height: float) -> np.ndarray:
+def cylindrical_uv(points: ArrayLike, height: float) -> np.ndarray:
     """Texture coordinates by mapping onto a cylinder about the z axis.
 
     The cylinder's axis is the z axis and it stands on the plane z = 0. A
@@ -91,7 +106,7 @@ def cylindrical_uv(points: Any, height: float) -> np.ndarray:
     return np.stack([u, p[:, 2] / h_max], axis=1)
 
 
-def spherical_uv(points: Any) -> np.ndarray:
+def spherical_uv(points: ArrayLike) -> np.ndarray:
     """Texture coordinates by mapping onto a sphere about the origin (longitude, latitude).
 
     With z as the polar axis, like :func:`cylindrical_uv`: ``u`` is the
@@ -136,7 +151,7 @@ def spherical_uv(points: Any) -> np.ndarray:
 # --------------------------------------------------------------------------
 
 
-def _check_texture(texture: Any, name: str = "texture") -> np.ndarray:
+def _check_texture(texture: ArrayLike, name: str = "texture") -> np.ndarray:
     t = check_array(texture, name, [("H", "W"), ("H", "W", "C")])
     if t.shape[0] == 0 or t.shape[1] == 0:
         raise ValueError(f"{name} must have at least one texel; got shape {t.shape}")
@@ -156,7 +171,7 @@ def _wrap_index(index: np.ndarray, size: int, wrap: str) -> np.ndarray:
     return np.clip(index, 0, size - 1)
 
 
-def sample_nearest(texture: Any, uv: Any, wrap: str = "repeat") -> np.ndarray:
+def sample_nearest(texture: ArrayLike, uv: ArrayLike, wrap: str = "repeat") -> np.ndarray:
     """The texel under each texture coordinate (nearest-neighbour sampling, ``GL_NEAREST``).
 
     ``(u, v)`` falls in texel ``[floor((1 - v) H), floor(u W)]``, wrapped.
@@ -227,7 +242,7 @@ def _bilinear(t: np.ndarray, c: np.ndarray, wrap: str) -> np.ndarray:
     return top * (1 - fy) + bottom * fy
 
 
-def sample_bilinear(texture: Any, uv: Any, wrap: str = "repeat") -> np.ndarray:
+def sample_bilinear(texture: ArrayLike, uv: ArrayLike, wrap: str = "repeat") -> np.ndarray:
     """Blend of the four texels around each texture coordinate (``GL_LINEAR``).
 
     At a texel centre the result is that texel; between centres it is the
@@ -277,7 +292,7 @@ def _is_power_of_two(n: int) -> bool:
     return n > 0 and n & (n - 1) == 0
 
 
-def mipmaps(texture: Any) -> list[np.ndarray]:
+def mipmaps(texture: ArrayLike) -> list[np.ndarray]:
     """The mipmap pyramid: the texture, then each level half the size, down to 1 x 1.
 
     Each level averages 2 x 2 blocks of the one before (a box filter), so
@@ -327,7 +342,7 @@ def mipmaps(texture: Any) -> list[np.ndarray]:
     return levels
 
 
-def mip_level(duv_dx: Any, duv_dy: Any, size: Any) -> np.ndarray | np.float64:
+def mip_level(duv_dx: ArrayLike, duv_dy: ArrayLike, size: ArrayLike) -> np.ndarray | np.float64:
     """The mipmap level ``lambda`` for a pixel's footprint in the texture.
 
     One pixel step along x moves the texture coordinates by ``duv_dx``, a
@@ -375,7 +390,7 @@ def mip_level(duv_dx: Any, duv_dy: Any, size: Any) -> np.ndarray | np.float64:
     return np.float64(lam) if lam.ndim == 0 else lam
 
 
-def _check_levels(levels: Any) -> list[np.ndarray]:
+def _check_levels(levels: ArrayLike) -> list[np.ndarray]:
     if isinstance(levels, np.ndarray) or not hasattr(levels, "__len__") or len(levels) == 0:
         raise ValueError(
             "levels must be a non-empty list of textures (from mipmaps); "
@@ -392,7 +407,9 @@ def _check_levels(levels: Any) -> list[np.ndarray]:
     return checked
 
 
-def sample_trilinear(levels: Any, uv: Any, lam: Any, *, wrap: str = "repeat") -> np.ndarray:
+def sample_trilinear(
+    levels: ArrayLike, uv: ArrayLike, lam: ArrayLike, *, wrap: str = "repeat"
+) -> np.ndarray:
     """Mipmapped sampling: bilinear in the two nearest levels, blended linearly.
 
     This is OpenGL's ``GL_LINEAR_MIPMAP_LINEAR``.
@@ -468,7 +485,7 @@ def sample_trilinear(levels: Any, uv: Any, lam: Any, *, wrap: str = "repeat") ->
 # --------------------------------------------------------------------------
 
 
-def bump_normals(height: Any, strength: float = 1.0) -> np.ndarray:
+def bump_normals(height: ArrayLike, strength: float = 1.0) -> np.ndarray:
     """Per-texel normals of a height map: what bump mapping lights with.
 
     The surface is ``z = strength * height`` over the texture, one texel a
@@ -517,7 +534,7 @@ def bump_normals(height: Any, strength: float = 1.0) -> np.ndarray:
     return n / np.linalg.norm(n, axis=-1, keepdims=True)
 
 
-def displace(vertices: Any, normals: Any, heights: Any) -> np.ndarray:
+def displace(vertices: ArrayLike, normals: ArrayLike, heights: ArrayLike) -> np.ndarray:
     """Displacement mapping: move each vertex along its normal by its height.
 
     ``vertices + heights * normals``, with the normals normalized first so a
@@ -561,7 +578,7 @@ def displace(vertices: Any, normals: Any, heights: Any) -> np.ndarray:
 # --------------------------------------------------------------------------
 
 
-def sphere_map_uv(directions: Any) -> np.ndarray:
+def sphere_map_uv(directions: ArrayLike) -> np.ndarray:
     """Sphere-map texture coordinates of reflected directions (``GL_SPHERE_MAP``).
 
     A sphere map is the picture of a mirror ball seen from far along +z, so
@@ -609,7 +626,7 @@ def sphere_map_uv(directions: Any) -> np.ndarray:
     return np.stack([r[..., 0] / m + 0.5, r[..., 1] / m + 0.5], axis=-1)
 
 
-def billboard(position: Any, eye: Any, up: Any) -> np.ndarray:
+def billboard(position: ArrayLike, eye: ArrayLike, up: ArrayLike) -> np.ndarray:
     """Model matrix that turns a quad in the xy-plane to face the viewer.
 
     The billboard's +z axis (the normal of a quad drawn in its xy-plane)
@@ -667,7 +684,7 @@ def billboard(position: Any, eye: Any, up: Any) -> np.ndarray:
     return matrix
 
 
-def apply_light_map(albedo: Any, light_map: Any) -> np.ndarray:
+def apply_light_map(albedo: ArrayLike, light_map: ArrayLike) -> np.ndarray:
     """Modulate a surface's colour by a precomputed light map, clipped to [0, 1].
 
     The light map holds what a global renderer computed once (light,

@@ -13,9 +13,8 @@ an axis: counter-clockwise looking from the axis' tip towards the origin).
 
 from __future__ import annotations
 
-from typing import Any
-
 import numpy as np
+from numpy.typing import ArrayLike
 
 from graphics._checks import (
     check_array,
@@ -151,7 +150,7 @@ def shear_2d(x: float, y: float) -> np.ndarray:
 # --- Homogeneous coordinates -----------------------------------------------
 
 
-def to_homogeneous(points: Any) -> np.ndarray:
+def to_homogeneous(points: ArrayLike) -> np.ndarray:
     """Append ``w = 1`` to each point: (x, y) ⇒ (x, y, 1).
 
     Parameters
@@ -182,7 +181,7 @@ def to_homogeneous(points: Any) -> np.ndarray:
     return np.concatenate([pts, ones], axis=-1)
 
 
-def from_homogeneous(points: Any) -> np.ndarray:
+def from_homogeneous(points: ArrayLike) -> np.ndarray:
     """Divide by the last coordinate and drop it: (x, y, w) ⇒ (x/w, y/w).
 
     Parameters
@@ -263,7 +262,7 @@ def translation_2d(a: float, b: float) -> np.ndarray:
     return np.array([[1.0, 0.0, a], [0.0, 1.0, b], [0.0, 0.0, 1.0]])
 
 
-def rotation_about_2d(theta: float, center: Any) -> np.ndarray:
+def rotation_about_2d(theta: float, center: ArrayLike) -> np.ndarray:
     """Rotation by ``theta`` about ``center``: T(c) · R(θ) · T(−c).
 
     Read right to left, as the lecture does: translate the centre to the
@@ -450,7 +449,7 @@ def rotation_z(theta: float) -> np.ndarray:
     return _axis_rotation(theta, 0, 1)
 
 
-def rotation_axis_angle(axis: Any, theta: float) -> np.ndarray:
+def rotation_axis_angle(axis: ArrayLike, theta: float) -> np.ndarray:
     """Rotation by ``theta`` about ``axis`` through the origin (Rodrigues).
 
     R = cos θ · I + sin θ · [a]× + (1 − cos θ) · a aᵀ for the unit axis a,
@@ -495,7 +494,7 @@ def rotation_axis_angle(axis: Any, theta: float) -> np.ndarray:
 # --- Composition and application ---------------------------------------------
 
 
-def compose(*matrices: Any) -> np.ndarray:
+def compose(*matrices: ArrayLike) -> np.ndarray:
     """The product as written: ``compose(A, B, C) == A @ B @ C``.
 
     The rightmost matrix acts first, as in the lecture's T(c) · R(θ) · T(−c).
@@ -544,7 +543,7 @@ def compose(*matrices: Any) -> np.ndarray:
     return product
 
 
-def apply(matrix: Any, points: Any) -> np.ndarray:
+def apply(matrix: ArrayLike, points: ArrayLike) -> np.ndarray:
     """Transform points by a matrix acting on column vectors.
 
     A d×d matrix is a linear map of d-dimensional points. A (d+1)×(d+1)
@@ -606,7 +605,7 @@ def apply(matrix: Any, points: Any) -> np.ndarray:
 # --- Change of basis ---------------------------------------------------------
 
 
-def change_of_basis(u: Any, v: Any, n: Any) -> np.ndarray:
+def change_of_basis(u: ArrayLike, v: ArrayLike, n: ArrayLike) -> np.ndarray:
     """The matrix whose rows are the new frame's axes u, v, n.
 
     It maps a vector's coordinates in the old frame to its coordinates in the
@@ -657,7 +656,7 @@ def change_of_basis(u: Any, v: Any, n: Any) -> np.ndarray:
     return rows
 
 
-def normal_matrix(matrix: Any) -> np.ndarray:
+def normal_matrix(matrix: ArrayLike) -> np.ndarray:
     """The matrix that transforms surface normals: (A⁻¹)ᵀ of the linear part A.
 
     Tangents transform by A; normals must stay perpendicular to them, which
@@ -696,7 +695,7 @@ def normal_matrix(matrix: Any) -> np.ndarray:
 # --- What a transformation preserves ------------------------------------------
 
 
-def _affine_parts(matrix: Any) -> tuple[np.ndarray, np.ndarray, bool]:
+def _affine_parts(matrix: ArrayLike) -> tuple[np.ndarray, np.ndarray, bool]:
     """Split a homogeneous matrix into (linear part, translation, is_affine).
 
     The matrix is scaled so that its bottom-right entry is 1 when its last
@@ -716,7 +715,7 @@ def _affine_parts(matrix: Any) -> tuple[np.ndarray, np.ndarray, bool]:
     return m[:d, :d], m[:d, d], bool(affine)
 
 
-def transform_kind(matrix: Any) -> str:
+def transform_kind(matrix: ArrayLike) -> str:
     """The narrowest class of the lecture's table that the matrix belongs to.
 
     A 3×3 matrix is read as a 2D homogeneous matrix, a 4×4 one as 3D (a
@@ -769,7 +768,7 @@ def transform_kind(matrix: Any) -> str:
     return "affine"
 
 
-def preserves(matrix: Any) -> dict[str, bool]:
+def preserves(matrix: ArrayLike) -> dict[str, bool]:
     """Which of the lecture's table rows the matrix preserves.
 
     - ``"lengths"``: rigid maps only (A orthogonal).

@@ -23,8 +23,10 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from graphics._checks import (
     check_array,
@@ -47,6 +49,7 @@ __all__ = [
     "paint",
     "Node",
     "bsp_build",
+    "BackToFront",
     "bsp_back_to_front",
     "zbuffer",
     "scanline_render",
@@ -62,7 +65,7 @@ def _check_triangles(triangles: object, name: str = "triangles") -> np.ndarray:
 # --------------------------------------------------------------------------
 
 
-def painters_order(triangles: np.ndarray) -> np.ndarray:
+def painters_order(triangles: ArrayLike) -> np.ndarray:
     """Indices of the triangles sorted farthest first, the painter's step 1.
 
     The key is each triangle's farthest point, its smallest view-space z
@@ -121,7 +124,7 @@ def _triangles_overlap_2d(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return overlap
 
 
-def depth_overlaps(triangles: np.ndarray) -> np.ndarray:
+def depth_overlaps(triangles: ArrayLike) -> np.ndarray:
     """Pairs of triangles that the depth sort alone may paint in the wrong order.
 
     The painter's step 2: a pair needs attention when its z-extents overlap
@@ -176,9 +179,7 @@ def _check_size(width: object, height: object) -> tuple[int, int]:
     return check_int(width, "width", low=1), check_int(height, "height", low=1)
 
 
-def paint(
-    polygons: Sequence[np.ndarray], colors: np.ndarray, width: int, height: int
-) -> np.ndarray:
+def paint(polygons: Sequence[ArrayLike], colors: ArrayLike, width: int, height: int) -> np.ndarray:
     """Paint polygons in the given order, each over the ones before: no depth test.
 
     The painter's step 3, for an order from :func:`painters_order` or
@@ -350,7 +351,7 @@ def _check_bsp_polygons(polygons: object) -> list[np.ndarray]:
     return checked
 
 
-def bsp_build(polygons: Sequence[np.ndarray]) -> Node | None:
+def bsp_build(polygons: Sequence[ArrayLike]) -> Node | None:
     """Build a BSP tree, the splitter always being the first remaining polygon.
 
     The lecture's construction: the first polygon's line (2D) or plane (3D)
@@ -424,10 +425,17 @@ def bsp_build(polygons: Sequence[np.ndarray]) -> Node | None:
     return nodes[0]
 
 
+class BackToFront(NamedTuple):
+    """What :func:`bsp_back_to_front` returns: the polygons and where each came from."""
+
+    polygons: list[np.ndarray]
+    sources: np.ndarray
+
+
 def bsp_back_to_front(
-    tree: Node | None, eye: np.ndarray, *, with_source: bool = False
-) -> list[np.ndarray] | tuple[list[np.ndarray], np.ndarray]:
-    """The tree's polygons in back-to-front order as seen from ``eye``.
+    tree: Node | None, eye: ArrayLike, *, with_source: bool = True
+) -> BackToFront:
+    """The tree's polygons in back-to-front order as seen from ``eye``, and their sources.
 
     The lecture's traversal: if the eye is in the node's front half-space,
     the back subtree, the node, then the front subtree; otherwise (behind or
@@ -441,15 +449,16 @@ def bsp_back_to_front(
     eye : array_like, shape (2,) or (3,)
         The viewpoint, in the polygons' dimension.
     with_source : bool, optional
-        Also return the input index of each polygon.
+        Ignored: the sources always come, so the result has one type. Kept
+        so that older calls with ``with_source=True`` still work.
 
     Returns
     -------
-    polygons : list of numpy.ndarray
-        The (split) polygons, farthest first. A list, not one array: split
-        3D polygons have different numbers of vertices.
-    sources : numpy.ndarray of int64, shape (M,)
-        Only with ``with_source``: ``Node.source`` of each polygon.
+    BackToFront
+        A named pair ``(polygons, sources)``: ``polygons``, the (split)
+        polygons farthest first, a list of arrays (split 3D polygons have
+        different numbers of vertices); ``sources``, int64 of shape (M,),
+        ``Node.source`` of each, the index of the input polygon it came from.
 
     Raises
     ------
@@ -459,9 +468,11 @@ def bsp_back_to_front(
     Examples
     --------
     >>> tree = bsp_build([[[0, -1], [0, 1]], [[-2, 0], [2, 0]]])
-    >>> polygons, sources = bsp_back_to_front(tree, [5, 0.5], with_source=True)
+    >>> polygons, sources = bsp_back_to_front(tree, [5, 0.5])
     >>> [float(p[:, 0].mean()) for p in polygons], sources
     ([-1.0, 0.0, 1.0], array([1, 0, 1]))
+    >>> bsp_back_to_front(None, [0, 0])
+    BackToFront(polygons=[], sources=array([], dtype=int64))
     """
     ordered: list[Node] = []
     if tree is not None:
@@ -480,10 +491,8 @@ def bsp_back_to_front(
             for child, expand_child in ((near, True), (node, False), (far, True)):
                 if child is not None:
                     stack.append((child, expand_child))
-    polygons = [node.polygon for node in ordered]
-    if with_source:
-        return polygons, np.array([node.source for node in ordered], dtype=np.int64)
-    return polygons
+    sources = np.array([node.source for node in ordered], dtype=np.int64)
+    return BackToFront([node.polygon for node in ordered], sources)
 
 
 # --------------------------------------------------------------------------
@@ -503,7 +512,7 @@ def _pixel_colors(colors: np.ndarray, t: int, weights: np.ndarray) -> np.ndarray
 
 
 def zbuffer(
-    triangles: np.ndarray, colors: np.ndarray, width: int, height: int
+    triangles: ArrayLike, colors: ArrayLike, width: int, height: int
 ) -> tuple[np.ndarray, np.ndarray]:
     """Render triangles with a z-buffer: any order, the nearest depth wins.
 
@@ -578,9 +587,7 @@ def zbuffer(
 # --------------------------------------------------------------------------
 
 
-def scanline_render(
-    triangles: np.ndarray, colors: np.ndarray, width: int, height: int
-) -> np.ndarray:
+def scanline_render(triangles: ArrayLike, colors: ArrayLike, width: int, height: int) -> np.ndarray:
     """Render triangles by the scan-line method: one depth comparison per span.
 
     An edge table of all triangles' edges, bucketed by their first scan

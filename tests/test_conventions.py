@@ -2,6 +2,11 @@
 
 from __future__ import annotations
 
+import ast
+import importlib
+import inspect
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -188,3 +193,36 @@ def test_singular_is_one_condition_number():
     with pytest.raises(ValueError, match="projection @ view must be invertible"):
         picking.unproject([0.0, 0.0, 0.0], nearly, np.eye(4))
     transforms.normal_matrix(np.diag([1.0, 1.0, 1e-11, 1.0]))  # 1e11: invertible
+
+
+# graphics/demos.py belongs to the notebooks' side of the course and is pinned there.
+_MODULES = sorted(
+    path.stem
+    for path in (Path(__file__).parents[1] / "graphics").glob("*.py")
+    if path.stem not in ("__init__", "__main__", "demos")
+)
+
+
+@pytest.mark.parametrize("name", _MODULES)
+def test_every_module_lists_its_public_names_in_all(name):
+    module = importlib.import_module(f"graphics.{name}")
+    assert all(hasattr(module, n) for n in module.__all__)
+    defined = {
+        n
+        for n, value in vars(module).items()
+        if not n.startswith("_")
+        and (inspect.isfunction(value) or inspect.isclass(value))
+        and value.__module__ == module.__name__
+    }
+    assert defined <= set(module.__all__), defined - set(module.__all__)
+
+
+@pytest.mark.parametrize("name", _MODULES)
+def test_no_module_imports_another_modules_private_names(name):
+    # What modules share is public, or lives in the private helper modules.
+    shared = {"graphics._checks", "graphics._geometry"}
+    tree = ast.parse((Path(__file__).parents[1] / "graphics" / f"{name}.py").read_text())
+    for node in ast.walk(tree):
+        if isinstance(node, ast.ImportFrom) and node.module not in shared:
+            private = [a.name for a in node.names if a.name.startswith("_")]
+            assert not private, f"{name} imports {private} from {node.module}"

@@ -8,6 +8,7 @@ import trimesh
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from graphics import meshes
 from graphics.shading import (
     WEIGHTINGS,
     backface_mask,
@@ -39,28 +40,6 @@ def unit_cube() -> tuple[np.ndarray, np.ndarray]:
     faces = []
     for a, b, c, d in squares:
         faces += [[a, b, c], [a, c, d]]
-    return vertices, np.array(faces)
-
-
-def uv_sphere(n_lat: int, n_lon: int) -> tuple[np.ndarray, np.ndarray]:
-    """Unit UV sphere with one vertex at each pole, faces CCW from outside."""
-    theta = np.linspace(0, np.pi, n_lat + 1)[1:-1]
-    phi = np.linspace(0, 2 * np.pi, n_lon, endpoint=False)
-    t, p = np.meshgrid(theta, phi, indexing="ij")
-    ring = np.stack([np.sin(t) * np.cos(p), np.sin(t) * np.sin(p), np.cos(t)], axis=-1)
-    vertices = np.vstack([[0, 0, 1], ring.reshape(-1, 3), [0, 0, -1]])
-    south = len(vertices) - 1
-
-    def at(i: int, j: int) -> int:
-        return 1 + i * n_lon + j % n_lon
-
-    faces = []
-    for j in range(n_lon):
-        faces.append([0, at(0, j), at(0, j + 1)])
-        faces.append([south, at(n_lat - 2, j + 1), at(n_lat - 2, j)])
-        for i in range(n_lat - 2):
-            faces.append([at(i, j), at(i + 1, j), at(i + 1, j + 1)])
-            faces.append([at(i, j), at(i + 1, j + 1), at(i, j + 1)])
     return vertices, np.array(faces)
 
 
@@ -188,7 +167,7 @@ def test_uv_sphere_normals_approach_radial_as_mesh_refines(weighting):
     # a line of points along a meridian, so the fitted plane is ill-posed there.
     errors = []
     for n in (6, 12, 24, 48):
-        vertices, faces = uv_sphere(n, 2 * n)
+        vertices, faces = meshes.uv_sphere(n, 2 * n)
         got = vertex_normals(vertices, faces, weighting)
         errors.append(np.max(angle_between(got, vertices)))
     assert all(later < earlier for earlier, later in zip(errors, errors[1:], strict=False))
@@ -256,7 +235,7 @@ def test_uniform_weighting_is_the_mean_of_face_normals():
 
 def test_angle_weighting_matches_trimesh_on_a_bumpy_sphere():
     rng = np.random.default_rng(0)
-    vertices, faces = uv_sphere(10, 16)
+    vertices, faces = meshes.uv_sphere(10, 16)
     vertices = vertices * rng.uniform(0.8, 1.2, (len(vertices), 1))
     expected = trimesh.Trimesh(vertices, faces, process=False).vertex_normals
     np.testing.assert_allclose(vertex_normals(vertices, faces), expected, atol=1e-10)
@@ -264,7 +243,7 @@ def test_angle_weighting_matches_trimesh_on_a_bumpy_sphere():
 
 def test_plane_fit_matches_direct_least_squares_per_vertex():
     rng = np.random.default_rng(0)
-    vertices, faces = uv_sphere(6, 9)
+    vertices, faces = meshes.uv_sphere(6, 9)
     vertices = vertices * rng.uniform(0.8, 1.2, (len(vertices), 1))
     got = vertex_normals(vertices, faces, "plane_fit")
     area = vertex_normals(vertices, faces, "area")
@@ -277,7 +256,7 @@ def test_plane_fit_matches_direct_least_squares_per_vertex():
 
 
 def test_plane_fit_flips_with_the_faces():
-    vertices, faces = uv_sphere(8, 12)
+    vertices, faces = meshes.uv_sphere(8, 12)
     outward = vertex_normals(vertices, faces, "plane_fit")
     inward = vertex_normals(vertices, faces[:, ::-1], "plane_fit")
     np.testing.assert_allclose(inward, -outward, atol=1e-12)
@@ -286,7 +265,7 @@ def test_plane_fit_flips_with_the_faces():
 
 @pytest.mark.parametrize("weighting", WEIGHTINGS)
 def test_vertex_normals_keep_precision_far_from_the_origin(weighting):
-    vertices, faces = uv_sphere(8, 12)
+    vertices, faces = meshes.uv_sphere(8, 12)
     near = vertex_normals(vertices, faces, weighting)
     far = vertex_normals(vertices + 1e6, faces, weighting)
     np.testing.assert_allclose(far, near, atol=1e-8)
@@ -296,7 +275,7 @@ def test_vertex_normals_keep_precision_far_from_the_origin(weighting):
 @given(seed=st.integers(0, 2**32 - 1), weighting=st.sampled_from(WEIGHTINGS))
 def test_vertex_normals_rotate_with_the_mesh(seed, weighting):
     rng = np.random.default_rng(seed)
-    vertices, faces = uv_sphere(5, 7)
+    vertices, faces = meshes.uv_sphere(5, 7)
     vertices = vertices * rng.uniform(0.7, 1.3, (len(vertices), 1))
     rotation = random_rotation(rng)
     before = vertex_normals(vertices, faces, weighting)

@@ -10,6 +10,7 @@ from skimage.measure import points_in_poly
 
 from graphics.rasterization import fill_triangle
 from graphics.visibility import (
+    BackToFront,
     Node,
     bsp_back_to_front,
     bsp_build,
@@ -277,8 +278,8 @@ def test_bsp_traversal_follows_the_lecture():
     # (lowest) comes first, seen from below the order reverses.
     segments = [[[0, 0], [-1, 0]], [[0, 1], [-1, 1]], [[0, -1], [-1, -1]]]
     tree = bsp_build(segments)
-    _, above = bsp_back_to_front(tree, [0, 5], with_source=True)
-    _, below = bsp_back_to_front(tree, [0, -5], with_source=True)
+    _, above = bsp_back_to_front(tree, [0, 5])
+    _, below = bsp_back_to_front(tree, [0, -5])
     np.testing.assert_array_equal(above, [2, 0, 1])
     np.testing.assert_array_equal(below, [1, 0, 2])
 
@@ -287,7 +288,7 @@ def test_bsp_2d_order_is_back_to_front_along_every_ray():
     rng = np.random.default_rng(0)
     segments = rng.uniform(-10, 10, size=(12, 2, 2))
     eye = np.array([0.3, -0.7])
-    ordered = bsp_back_to_front(bsp_build(segments), eye)
+    ordered, _ = bsp_back_to_front(bsp_build(segments), eye)
     for angle in np.linspace(0, 2 * np.pi, 720, endpoint=False):
         d = np.array([np.cos(angle), np.sin(angle)])
         hits = []
@@ -310,7 +311,7 @@ def test_bsp_order_paints_the_zbuffer_image():
         colors = rng.uniform(0, 1, (10, 3))
         tree = bsp_build(scene)
         eye = np.array([W / 2, H / 2, 1e6])  # orthographic: far up +z
-        pieces, sources = bsp_back_to_front(tree, eye, with_source=True)
+        pieces, sources = bsp_back_to_front(tree, eye)
         assert len(pieces) > 10  # the planes did cut something
         painted = paint([to_window(p) for p in pieces], colors[sources], W, H)
         np.testing.assert_array_equal(painted, zbuffer(to_window(scene), colors, W, H)[0])
@@ -318,14 +319,25 @@ def test_bsp_order_paints_the_zbuffer_image():
 
 def test_bsp_of_nothing_is_none():
     assert bsp_build([]) is None
-    assert bsp_back_to_front(None, [0, 0, 0]) == []
+    polygons, sources = bsp_back_to_front(None, [0, 0, 0])
+    assert polygons == [] and sources.shape == (0,) and sources.dtype == np.int64
+
+
+def test_bsp_back_to_front_returns_one_type_with_or_without_with_source():
+    tree = bsp_build([[[0, -1], [0, 1]], [[-2, 0], [2, 0]]])
+    plain = bsp_back_to_front(tree, [5, 0.5])
+    old_style = bsp_back_to_front(tree, [5, 0.5], with_source=True)
+    for result in (plain, old_style, bsp_back_to_front(tree, [5, 0.5], with_source=False)):
+        assert type(result) is BackToFront
+        np.testing.assert_array_equal(result.sources, [1, 0, 1])
+        assert len(result.polygons) == 3
 
 
 def test_bsp_builds_deep_trees_without_recursion():
     # 1100 parallel segments in order: a chain deeper than the recursion limit.
     segments = [[[0, k], [-1, k]] for k in range(1100)]
     tree = bsp_build(segments)
-    _, sources = bsp_back_to_front(tree, [0, 1e5], with_source=True)
+    _, sources = bsp_back_to_front(tree, [0, 1e5])
     np.testing.assert_array_equal(sources, np.arange(1100))
 
 
