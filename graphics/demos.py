@@ -4,13 +4,26 @@ A demo calls the learner's own function, which may not be written yet. The
 notebook must still run top to bottom, so a demo goes through :func:`attempt`:
 it returns the function's result, or ``None`` after showing a short note
 ("``rotation_2d`` is not implemented yet") in place of the figure.
+
+The demos' sliders come from :func:`interact`, which behaves like
+``ipywidgets.interact`` but hands each drawing to its output area whole,
+so that ``jupyter nbconvert --execute`` never stalls on a demo cell
+(``docs/notebook-execution.md``).
 """
 
 from __future__ import annotations
 
+import contextlib
 import html
+import io
+import traceback
 from collections.abc import Callable
 from typing import Any
+
+from IPython.core.displaypub import DisplayPublisher
+from IPython.display import display
+from ipywidgets import interactive
+from ipywidgets.widgets.interaction import show_inline_matplotlib_plots
 
 _NOTE_STYLE = (
     "padding: 0.5em 0.8em; border-left: 4px solid {color}; background: {background};"
@@ -139,3 +152,135 @@ def attempt(function: Callable[..., Any], *args: Any, **kwargs: Any) -> Any:
     except Exception as error:  # noqa: BLE001 - any learner bug must leave the demo standing
         note(f"{name} raised {type(error).__name__}: {error}", error=True)
     return None
+
+
+# Why the demos do not use ipywidgets.interact: nbclient (nbconvert --execute, papermill,
+# jupyter-book) mimics JupyterLab's Output widget. While a cell runs, each output routed
+# into an Output widget makes nbclient send a comm message on the kernel's shell socket,
+# through a synchronous shadow of the asyncio socket on which it is awaiting the cell's
+# reply. When the reply arrives at that moment, the send swallows its wake-up: nbclient sits
+# until the cell timeout, or forever with none (nbclient issue 312). interact routes the
+# first drawing into its Output widget while the cell runs; _Interactive instead draws into
+# a list and hands it to the widget as its `outputs`, which nbclient only records.
+# It can go when nbclient no longer sends on the shell socket behind pyzmq's back:
+# docs/notebook-execution.md says how to check.
+class _Stream(io.TextIOBase):
+    """``sys.stdout`` or ``sys.stderr`` for a demo: text lands in ``outputs`` as a stream."""
+
+    def __init__(self, outputs: list[dict[str, Any]], name: str) -> None:
+        super().__init__()
+        self._outputs = outputs
+        self._name = name
+
+    def writable(self) -> bool:
+        return True
+
+    def write(self, text: str) -> int:
+        last = self._outputs[-1] if self._outputs else None
+        if last is not None and last["output_type"] == "stream" and last["name"] == self._name:
+            last["text"] += text
+        else:
+            self._outputs.append({"output_type": "stream", "name": self._name, "text": text})
+        return len(text)
+
+
+class _Publisher(DisplayPublisher):
+    """IPython's display publisher for a demo: each ``display`` lands in ``outputs``."""
+
+    def __init__(self, outputs: list[dict[str, Any]], **kwargs: Any) -> None:
+        super().__init__(**kwargs)
+        self._outputs = outputs
+
+    def publish(self, data, metadata=None, source=None, *, transient=None, update=False, **kw):
+        if not update:  # an update of an earlier display belongs to the cell that made it
+            self._outputs.append(
+                {"output_type": "display_data", "data": data, "metadata": metadata or {}}
+            )
+
+    def clear_output(self, wait: bool = False) -> None:
+        self._outputs.clear()
+
+
+@contextlib.contextmanager
+def _recording(outputs: list[dict[str, Any]]):
+    """Send what the body prints and displays, in order, to ``outputs``."""
+    from IPython import get_ipython
+
+    shell = get_ipython()
+    publisher = None if shell is None else shell.display_pub
+    if shell is not None:
+        shell.display_pub = _Publisher(outputs, parent=shell, shell=shell)
+    try:
+        with (
+            contextlib.redirect_stdout(_Stream(outputs, "stdout")),
+            contextlib.redirect_stderr(_Stream(outputs, "stderr")),
+        ):
+            yield
+    finally:
+        if shell is not None:
+            shell.display_pub = publisher
+
+
+class _Interactive(interactive):
+    """``ipywidgets.interactive`` whose drawing reaches its Output widget in one piece."""
+
+    def update(self, *args: Any) -> None:
+        outputs: list[dict[str, Any]] = []
+        with _recording(outputs):
+            try:
+                self.kwargs = {w._kwarg: w.get_interact_value() for w in self.kwargs_widgets}
+                self.result = self.f(**self.kwargs)
+                show_inline_matplotlib_plots()
+                if self.result is not None:  # as interact: a returned value is shown
+                    display(self.result)
+            except Exception as error:  # noqa: BLE001 - shown in the demo, as interact does
+                outputs.append(
+                    {
+                        "output_type": "error",
+                        "ename": type(error).__name__,
+                        "evalue": str(error),
+                        "traceback": traceback.format_exception(error),
+                    }
+                )
+        self.out.outputs = tuple(outputs)
+
+
+def interact(**controls: Any) -> Callable[[Callable[..., Any]], Callable[..., Any]]:
+    """Show sliders for a demo function and redraw it when they move.
+
+    Used as ``ipywidgets.interact`` is, as a decorator with one control per
+    argument: a widget (``FloatSlider(...)``) or an abbreviation (``(0, 10)``).
+    The function runs once at once and again on every change; what it prints
+    and shows (figures, notes) replaces the output below the controls in one
+    piece, so notebook runners such as ``jupyter nbconvert --execute`` never
+    wait on a demo cell (``docs/notebook-execution.md``).
+
+    Parameters
+    ----------
+    **controls
+        One control per argument of the function, as ``ipywidgets.interact``
+        takes them.
+
+    Returns
+    -------
+    callable
+        A decorator. It shows the controls and returns the function itself,
+        with the controls and output as its ``widget`` attribute.
+
+    Examples
+    --------
+    >>> @interact(x=(0, 10))  # doctest: +ELLIPSIS
+    ... def double(x=4):
+    ...     print(2 * x)
+    _Interactive(...)
+    >>> double.widget.out.outputs
+    ({'output_type': 'stream', 'name': 'stdout', 'text': '8\\n'},)
+    """
+
+    def decorate(function: Callable[..., Any]) -> Callable[..., Any]:
+        widget = _Interactive(function, **controls)
+        function.widget = widget
+        display(widget)
+        return function
+
+    return decorate
