@@ -25,7 +25,7 @@ flagged when they share most of it:
   with the same minimum.
 
 The threshold of 0.7 leaves room for a copy with edits (a renamed helper, a
-reordered line, a changed comment: the example class's copied pair keeps 96 %),
+reordered line, a changed comment: the example class's copied pair keeps 95 %),
 while honest solutions, with the common fingerprints removed, share next to
 nothing: 0 % for every other pair of the example class. Without that removal,
 learners who filled in the same released notebook share 91–97 % of their
@@ -36,6 +36,7 @@ from __future__ import annotations
 
 import ast
 import functools
+import hashlib
 import importlib
 import inspect
 import io
@@ -155,12 +156,33 @@ def normalized(code: str) -> str:
     return "".join(out)
 
 
+def _kgram_hashes(text: str) -> list[int]:
+    """A stable 63-bit hash of every :data:`K`-character window of ``text``.
+
+    copydetect hashes with Python's ``hash()``, which is salted per process, so
+    its fingerprints (and which ones winnowing keeps) would change from run to
+    run; BLAKE2b makes the class report the same every time.
+    """
+    data = text.encode("utf-8")
+    return [
+        int.from_bytes(hashlib.blake2b(data[i : i + K], digest_size=8).digest(), "little") >> 1
+        for i in range(len(data) - K + 1)
+    ]
+
+
 @functools.lru_cache(maxsize=4096)
 def _fingerprint(code: str) -> Fingerprint:
-    from copydetect.utils import get_document_fingerprints
+    import numpy as np
+    from copydetect.utils import winnow
 
-    hashes, index = get_document_fingerprints(normalized(code), K, WINDOW)
-    return Fingerprint(frozenset(int(h) for h in hashes), {int(h): i for h, i in index.items()})
+    hashes = _kgram_hashes(normalized(code))
+    if not hashes:
+        return Fingerprint(frozenset(), {})
+    selected, positions = winnow(np.array(hashes, dtype=np.int64), WINDOW, remove_duplicates=False)
+    index: dict[int, list[int]] = {}
+    for h, i in zip(selected.tolist(), positions.tolist(), strict=True):
+        index.setdefault(h, []).append(i)
+    return Fingerprint(frozenset(index), index)
 
 
 def _own_share(mine: Any, theirs: set[int], common: set[int]) -> tuple[float, int]:
