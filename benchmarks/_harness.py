@@ -36,6 +36,43 @@ def median_time(fn: Callable[[], object], *, repeat: int = 5, min_time: float = 
     return statistics.median(samples)
 
 
+def interleaved_times(
+    ours: Callable[[], object],
+    theirs: Callable[[], object],
+    *,
+    repeat: int = 5,
+    min_time: float = 0.2,
+) -> tuple[float, float]:
+    """Median wall times of one call of ``ours`` and of ``theirs``, timed turn about.
+
+    Like :func:`median_time` for each, but the batches alternate (ours,
+    theirs, ours, ...), so that a change in the machine's load during the run
+    slows both alike instead of one of them: on a machine shared with other
+    work the ratio is then what stays comparable.
+    """
+    batches = []
+    for fn in (ours, theirs):
+        fn()
+        start = time.perf_counter()
+        fn()
+        once = max(time.perf_counter() - start, 1e-9)
+        batches.append(max(1, int(min_time / repeat / once)))
+    samples: tuple[list[float], list[float]] = ([], [])
+    gc_was_enabled = gc.isenabled()
+    gc.disable()
+    try:
+        for _ in range(repeat):
+            for fn, per_batch, times in zip((ours, theirs), batches, samples, strict=True):
+                start = time.perf_counter()
+                for _ in range(per_batch):
+                    fn()
+                times.append((time.perf_counter() - start) / per_batch)
+    finally:
+        if gc_was_enabled:
+            gc.enable()
+    return statistics.median(samples[0]), statistics.median(samples[1])
+
+
 @dataclass
 class Row:
     case: str
@@ -65,15 +102,9 @@ class Table:
         note: str = "",
         repeat: int = 5,
     ) -> Row:
-        """Time ``ours`` and ``theirs`` one after the other in this run and add a row."""
-        row = Row(
-            case,
-            median_time(ours, repeat=repeat),
-            anchor,
-            median_time(theirs, repeat=repeat),
-            goal,
-            note,
-        )
+        """Time ``ours`` and ``theirs`` turn about in this run and add a row."""
+        mine, other = interleaved_times(ours, theirs, repeat=repeat)
+        row = Row(case, mine, anchor, other, goal, note)
         self.rows.append(row)
         print(self.format_row(row), flush=True)
         return row

@@ -1,12 +1,18 @@
 """Rendering a lit sphere: :func:`graphics.render.render` against matplotlib's ``plot_trisurf``.
 
 Both draw the same ~20,000-triangle sphere into a 512 x 512 image: ours with
-per-pixel Phong shading into a float array, matplotlib with its own flat
-shading (depth-sorted polygons drawn by Agg) into a PNG in memory, which is
-what a notebook would otherwise do to show a mesh. Our camera stands at
-distance 4.5 so that the sphere is about as large on screen as matplotlib's
-default 3D axes draw it (about 280 pixels across): both fill a similar
-number of pixels.
+per-pixel Phong shading (the default :class:`~graphics.illumination.Material`)
+into a float array, matplotlib with its own flat shading (depth-sorted
+polygons drawn by Agg) into a PNG in memory, which is what a notebook would
+otherwise do to show a mesh. Two screen coverages, since our cost grows with
+the pixels shaded and matplotlib's mostly with the triangles:
+
+* *small*: our camera at distance 4.5, where the sphere is about as large on
+  screen as matplotlib's default 3D axes draw it (about 280 pixels across,
+  a quarter of the image);
+* *large*: our camera at distance 2.6, where the sphere fills about 80 % of
+  the image; matplotlib's axes are zoomed (``set_box_aspect(..., zoom=)``)
+  to draw it as large.
 """
 
 from __future__ import annotations
@@ -20,30 +26,32 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from benchmarks._harness import median_time  # noqa: E402
 from graphics import meshes  # noqa: E402
 from graphics.camera import look_at, perspective  # noqa: E402
 from graphics.illumination import Light, Material  # noqa: E402
 from graphics.render import render  # noqa: E402
 
 SIZE = 512
+# (name, our camera distance, matplotlib's zoom): both draw the sphere about
+# as large.
+SCENES = [("small", 4.5, 1.0), ("large", 2.6, 1.85)]
 
 
-def _ours(vertices: np.ndarray, faces: np.ndarray):
+def _ours(vertices: np.ndarray, faces: np.ndarray, distance: float):
     kwargs = dict(
         model=np.eye(4),
-        view=look_at([0.0, 0.0, 4.5], [0.0, 0.0, 0.0], [0.0, 1.0, 0.0]),
+        view=look_at([0.0, 0.0, distance], [0.0, 0.0, 0.0], [0.0, 1.0, 0.0]),
         projection=perspective(np.radians(45.0), 1.0, 0.5, 10.0),
         width=SIZE,
         height=SIZE,
         lights=[Light([3.0, 3.0, 5.0])],
-        material=Material(kd=[0.8, 0.3, 0.2]),
+        material=Material(),
         shading="phong",
     )
     return lambda: render(vertices, faces, **kwargs)
 
 
-def _matplotlib(vertices: np.ndarray, faces: np.ndarray):
+def _matplotlib(vertices: np.ndarray, faces: np.ndarray, zoom: float):
     def draw() -> bytes:
         dpi = 100
         fig = plt.figure(figsize=(SIZE / dpi, SIZE / dpi), dpi=dpi)
@@ -53,10 +61,11 @@ def _matplotlib(vertices: np.ndarray, faces: np.ndarray):
             vertices[:, 1],
             vertices[:, 2],
             triangles=faces,
-            color=(0.8, 0.3, 0.2),
+            color=(0.7, 0.7, 0.7),
             shade=True,
             linewidth=0,
         )
+        ax.set_box_aspect((1, 1, 1), zoom=zoom)
         ax.set_axis_off()
         buffer = io.BytesIO()
         fig.savefig(buffer, format="png", dpi=dpi)
@@ -66,23 +75,30 @@ def _matplotlib(vertices: np.ndarray, faces: np.ndarray):
     return draw
 
 
+def _matplotlib_coverage(vertices: np.ndarray, faces: np.ndarray, zoom: float) -> int:
+    """How many pixels of matplotlib's PNG the sphere covers (not white)."""
+    image = plt.imread(io.BytesIO(_matplotlib(vertices, faces, zoom)()))
+    return int(np.count_nonzero(np.any(image[..., :3] < 0.99, axis=2)))
+
+
 def run(table) -> None:
     vertices, faces = meshes.uv_sphere(71, 142)  # 19,880 triangles
-    ours = _ours(vertices, faces)
-    covered = int(np.count_nonzero(ours().any(axis=2)))
-    # The note needs our time before the row is printed: timed once more here,
-    # the same way the table times it.
-    seconds = median_time(ours)
-    table.compare(
-        f"render phong sphere {len(faces)} tris {SIZE}x{SIZE}",
-        ours,
-        "matplotlib plot_trisurf+png",
-        _matplotlib(vertices, faces),
-        goal="<= 0.2x",
-        note=(
-            f"ours {seconds * 1e3:.1f} ms = {seconds / len(faces) * 1e6:.2f} us/triangle, "
-            f"{seconds / SIZE**2 * 1e9:.0f} ns/image pixel, "
-            f"{seconds / covered * 1e9:.0f} ns/shaded pixel ({covered} shaded)"
-        ),
-        repeat=3,
-    )
+    for name, distance, zoom in SCENES:
+        ours = _ours(vertices, faces, distance)
+        covered = int(np.count_nonzero(ours().any(axis=2)))
+        theirs = _matplotlib_coverage(vertices, faces, zoom)
+        row = table.compare(
+            f"render phong sphere, {name} ({covered / SIZE**2:.0%} of {SIZE}x{SIZE})",
+            ours,
+            "matplotlib plot_trisurf+png",
+            _matplotlib(vertices, faces, zoom),
+            goal="<= 0.2x",
+            note=f"{covered} pixels shaded; matplotlib's sphere covers {theirs}",
+            repeat=5,
+        )
+        seconds = row.ours
+        print(
+            f"    ours {seconds * 1e3:.1f} ms = {seconds / len(faces) * 1e6:.2f} us/triangle, "
+            f"{seconds / covered * 1e9:.0f} ns/shaded pixel",
+            flush=True,
+        )

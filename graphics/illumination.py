@@ -491,14 +491,29 @@ def lambert_and_highlight(
     r = (2.0 * ln) * n
     r -= l
     vr = np.maximum(dot_columns(v, r), 0.0)
-    # The power is the costliest operation of the model, so it is taken only
-    # where it can be non-zero: on the lit side, and where v·r > 0 unless
-    # f = 0 (then 0^0 = 1).
-    lit = ln > 0.0
-    where = lit & (vr > 0.0) if shininess > 0.0 else np.broadcast_to(lit, vr.shape)
-    specular = np.zeros(vr.shape)
-    specular[where] = vr[where] ** shininess
+    specular = _power(vr, shininess)  # 0^0 = 1: with f = 0 the highlight is 1 where lit
+    specular *= ln > 0.0
     return np.maximum(ln, 0.0), specular
+
+
+def _power(x: np.ndarray, exponent: float) -> np.ndarray:
+    """``x ** exponent`` for ``x >= 0``; a whole exponent by repeated squaring.
+
+    The power is the costliest operation of the model: the usual whole
+    shininess (8, 32, 100) takes a few multiplications instead of ``pow``.
+    """
+    if not float(exponent).is_integer() or exponent > 2**16:
+        return np.power(x, exponent)
+    e = int(exponent)
+    result = np.ones(np.shape(x))
+    square = np.array(x, dtype=np.float64)
+    while e:
+        if e & 1:
+            result *= square
+        e >>= 1
+        if e:
+            square *= square
+    return result
 
 
 def _unit(v: np.ndarray, name: str) -> np.ndarray:

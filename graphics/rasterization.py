@@ -861,48 +861,36 @@ def fill_triangle(
 
 
 # --------------------------------------------------------------------------
-# Many triangles at once: edge functions
+# Many triangles at once: the spans of every triangle together
 # --------------------------------------------------------------------------
-
-# Square tiles of at most this many pixels a side: a big triangle is split into
-# tiles so that no batch of candidate pixels is larger than needed.
-_TILE = 32
-# The candidate-pixel batch size (pixels x triangles). Small, so that a
-# batch's arrays (64 KiB each) stay in cache and are recycled by the memory
-# allocator; big batches cost more in fresh pages from the system than they
-# save in numpy calls.
-_BATCH = 1 << 13
-# Bounding-box sides are rounded up to one of these, so that triangles of similar
-# size share one broadcast grid at a small waste.
-_SIDES = np.array([1, 2, 3, 4, 6, 8, 12, 16, 24, 32])
 
 
 def fill_triangles(triangles: ArrayLike, width: int, height: int) -> tuple[np.ndarray, ...]:
     """Every pixel centre covered by each of many triangles, with barycentric weights.
 
-    The vectorized refinement of :func:`fill_triangle` for a whole mesh at
-    once, as a GPU does it: the same pixels (the tests check it), found by
-    *edge functions* instead of scan-line spans. How it maps onto
-    :func:`fill_triangle`:
+    :func:`fill_triangle` for a whole mesh at once: the same spans, so the
+    same pixels (the tests check it), computed for all triangles together.
+    How its steps map onto numpy:
 
-    1. *Which pixels to look at.* Instead of walking the scan lines between
-       the triangle's lowest and highest ``y``, every pixel of its bounding
-       box (cut to the window) is a candidate. Big boxes are cut into tiles
-       of at most 32 x 32, and boxes of similar size share one broadcast
-       grid, so one numpy operation tests thousands of candidates of many
-       triangles.
-    2. *Inside or not.* Instead of a span ``x_left <= x < x_right`` between
-       two edge crossings, a candidate is inside when its three edge
-       functions (the signed distance to each edge's line, scaled) are
-       positive, or zero on a *top* or *left* edge: the same top-left rule
-       as the spans' half-open intervals, so a pixel on an edge shared by
-       two triangles is drawn by exactly one of them. Each edge function is
-       evaluated from the edge's endpoints in one fixed order whichever
-       triangle it belongs to, so the shared edge gives exactly opposite
-       values in the two triangles and the rule is never undone by rounding.
-    3. *Barycentric weights.* The three edge functions of a pixel, divided
-       by their sum, are its barycentric weights: the sub-areas of
-       :func:`graphics.polygons.barycentric`.
+    1. *The edge table* of each triangle: its corners sorted by ``y`` (top,
+       middle, bottom) give three edges, each stored from its upper end as
+       :func:`edge_table` stores them: the long edge top-bottom and the two
+       short ones top-middle and middle-bottom (a horizontal one covers no
+       scan line). Two triangles sharing an edge store it alike, so their
+       crossings are the same bits and the edge is neither doubled nor
+       missed.
+    2. *The active edges of each scan line*: the scan lines of the upper
+       part (top to middle) cross the long and the upper edge, those of the
+       lower part the long and the lower one. Every triangle's scan lines
+       are listed at once with one ``repeat``, as :func:`fill_polygon` lists
+       its edges' scan lines.
+    3. *Spans*: the two crossings of each scan line are the span
+       ``x_left <= x < x_right`` (the half-open rule: a centre on a left or
+       top edge is in, on a right or bottom edge out); the spans' pixels
+       come out of another ``repeat``.
+    4. *Barycentric weights*: by sub-areas (as
+       :func:`graphics.polygons.barycentric`) at each span's first pixel,
+       then stepped along the span, where each weight is affine in ``x``.
 
     Triangles of either winding are drawn; zero-area ones cover nothing
     (:func:`fill_triangle` raises for them: one triangle of zero area is a
@@ -966,11 +954,12 @@ def fill_triangles_rows(
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """:func:`fill_triangles` on corners given as component rows, the pipeline's layout.
 
-    *Component rows*: ``x`` of shape (3, T) holds the x of corner 0 of every
-    triangle in row 0, and so on. Each row is one contiguous array, which
-    numpy runs through far faster than the stride-3 columns of a (T, 3)
-    array; :mod:`graphics.render` keeps its per-triangle and per-fragment
-    data this way. Nothing is checked: the caller has.
+    *Component rows* (see :mod:`graphics._geometry`): ``x`` of shape (3, T)
+    holds the x of corner 0 of every triangle in row 0, and so on. Each row
+    is one contiguous array, which numpy runs through far faster than the
+    stride-3 columns of a (T, 3) array; :mod:`graphics.render` keeps its
+    per-triangle and per-fragment data this way. Nothing is checked: the
+    caller has.
 
     Parameters
     ----------
@@ -999,137 +988,59 @@ def fill_triangles_rows(
     array([0.75, 0.25, 0.  ])
     """
     area = twice_area(x[0], y[0], x[1], y[1], x[2], y[2])
-    # Draw clockwise ones as if their last two vertices were swapped, so that
-    # one inside test fits all; the weights are swapped back at the end.
-    swapped = area > 0
-    any_swapped = bool(swapped.any())
-    if any_swapped:
-        x = np.where(swapped, x[[0, 2, 1]], x)
-        y = np.where(swapped, y[[0, 2, 1]], y)
-
-    x0 = np.maximum(np.ceil(_least(x)), 0)
-    x1 = np.minimum(np.floor(_most(x)), width - 1)
-    y0 = np.maximum(np.ceil(_least(y)), 0)
-    y1 = np.minimum(np.floor(_most(y)), height - 1)
-    live = np.flatnonzero((area != 0) & (x0 <= x1) & (y0 <= y1))
-    job_tri, jx0, jx1, jy0, jy1 = _tiles(live, x0[live], x1[live], y0[live], y1[live])
-    if len(job_tri) == 0:
-        return np.zeros(0, np.int64), np.zeros(0, np.int64), np.zeros((3, 0))
-    edges = _edges(x, y)
-
-    side_x = _SIDES[np.searchsorted(_SIDES, jx1 - jx0 + 1)]
-    side_y = _SIDES[np.searchsorted(_SIDES, jy1 - jy0 + 1)]
-    group = side_y * (_SIDES[-1] + 1) + side_x
-    by_group = np.argsort(group, kind="stable")
-    # Jobs sorted by group once, so that each batch below is a slice, not a gather.
-    jobs = np.take(np.stack([job_tri, jx0, jx1, jy0, jy1]), by_group, axis=1)
-    side_x, side_y = side_x[by_group], side_y[by_group]
-    starts = np.flatnonzero(np.r_[True, np.diff(group[by_group]) != 0])
-    found = []
-    for start, stop in zip(starts, np.r_[starts[1:], len(by_group)], strict=True):
-        gw, gh = int(side_x[start]), int(side_y[start])
-        step = max(1, _BATCH // (gw * gh))
-        for k in range(start, stop, step):
-            found.append(_cover(edges, *jobs[:, k : min(k + step, stop)], gw, gh, width))
-    pixel, which, f = (np.concatenate(part, axis=-1) for part in zip(*found, strict=True))
-    bary = f
-    bary /= f[0] + f[1] + f[2]
-    if any_swapped:
-        flip = swapped[which]
-        bary[1], bary[2] = np.where(flip, bary[2], bary[1]), np.where(flip, bary[1], bary[2])
-    return pixel, which, bary
-
-
-def _least(a: np.ndarray) -> np.ndarray:
-    return np.minimum(np.minimum(a[0], a[1]), a[2])
-
-
-def _most(a: np.ndarray) -> np.ndarray:
-    return np.maximum(np.maximum(a[0], a[1]), a[2])
-
-
-def _tiles(tri: np.ndarray, x0: np.ndarray, x1: np.ndarray, y0: np.ndarray, y1: np.ndarray):
-    """Cut each bounding box into tiles of at most ``_TILE`` pixels a side."""
-    nx = ((x1 - x0) // _TILE + 1).astype(np.int64)
-    ny = ((y1 - y0) // _TILE + 1).astype(np.int64)
-    if np.all(nx == 1) and np.all(ny == 1):  # no big triangle: each box is one tile
-        return (tri, *(a.astype(np.int64) for a in (x0, x1, y0, y1)))
-    per = nx * ny
-    owner = np.repeat(np.arange(len(tri)), per)
-    # Position of each tile within its own box, counted row by row.
-    rank = np.arange(per.sum()) - np.repeat(np.cumsum(per) - per, per)
-    tx, ty = rank % nx[owner], rank // nx[owner]
-    jx0 = x0[owner] + tx * _TILE
-    jy0 = y0[owner] + ty * _TILE
-    jx1 = np.minimum(jx0 + _TILE - 1, x1[owner])
-    jy1 = np.minimum(jy0 + _TILE - 1, y1[owner])
-    as_int = [a.astype(np.int64) for a in (jx0, jx1, jy0, jy1)]
-    return (tri[owner], *as_int)
-
-
-def _edges(x: np.ndarray, y: np.ndarray) -> np.ndarray:
-    """Per edge and triangle, rows (3, T): start point, direction and inside threshold.
-
-    Edge ``i`` runs from vertex ``i + 1`` to ``i + 2`` and its function is
-    positive on the side of vertex ``i`` (for a counter-clockwise triangle on
-    screen). It is measured from the endpoint that comes first in (y, x)
-    order, whichever end that is, so that two triangles sharing the edge get
-    exactly opposite values (their directions are exact negatives, their
-    start point the same). A pixel passes the edge when the function is at least
-    the threshold: 0 on a top or left edge, else the smallest positive double,
-    so that ``f >= threshold`` is ``f > 0`` there.
-    """
-    ax, ay = x[[1, 2, 0]], y[[1, 2, 0]]
-    bx, by = x[[2, 0, 1]], y[[2, 0, 1]]
-    a_first = (ay < by) | ((ay == by) & (ax < bx))
-    start_x, start_y = np.where(a_first, ax, bx), np.where(a_first, ay, by)
-    dx, dy = bx - ax, by - ay
-    # Counter-clockwise on screen with y down, the left edges run downwards
-    # and the top edges run right to left.
-    top_left = (dy > 0) | ((dy == 0) & (dx < 0))
-    threshold = np.where(top_left, 0.0, np.nextafter(0.0, 1.0))
-    # One (5, 3, T) array, so that a batch of jobs gathers all five at once.
-    return np.stack([start_x, start_y, dx, dy, threshold])
-
-
-def _cover(
-    edges: np.ndarray, which, x0, x1, y0, y1, gw: int, gh: int, width: int
-) -> tuple[np.ndarray, ...]:
-    """Fragments of the jobs ``which`` whose boxes fit a ``gh x gw`` grid.
-
-    Returns the linear pixel index ``y * width + x`` and triangle of each, and
-    the three edge functions as rows (3, k); job by job, and row by row
-    within each.
-    """
-    n = len(which)
-    start_x, start_y, dx, dy, threshold = np.take(edges, which, axis=2)  # each (3, n)
-    # The grid is laid out (gh, gw, n), jobs last: every numpy loop then runs
-    # over the many jobs rather than over the few pixels of a box side.
-    px = (x0 + np.arange(gw)[:, None]).astype(np.float64)  # (gw, n)
-    py = (y0 + np.arange(gh)[:, None]).astype(np.float64)  # (gh, n)
-    # The grid is rounded up from the box: its extra columns and rows are
-    # made NaN, which fails every comparison below, so no box mask is needed.
-    px[px > x1] = np.nan
-    py[py > y1] = np.nan
-    # The edge function is separable: a column term minus a row term (the
-    # three edges' at once), broadcast to the grid by one subtraction each.
-    columns = dy[:, None, :] * (px - start_x[:, None, :])  # (3, gw, n)
-    rows = dx[:, None, :] * (py - start_y[:, None, :])  # (3, gh, n)
-    inside = None
-    values = []
-    for i in range(3):
-        f = columns[i][None, :, :] - rows[i][:, None, :]
-        passed = f >= threshold[i]
-        if inside is None:
-            inside = passed
-        else:
-            inside &= passed
-        values.append(f.reshape(-1))
-    # Listed job by job, row by row.
-    hits = np.flatnonzero(inside.transpose(2, 0, 1))
-    job, cell = np.divmod(hits, gh * gw)
-    at = cell * n + job  # the same cells in the (gh, gw, n) layout
-    # Pixel index: the job's corner plus the cell's offset, y * width + x.
-    iy, ix = np.divmod(np.arange(gh * gw), gw)
-    pixel = (y0 * width + x0)[job] + (iy * width + ix)[cell]
-    return pixel, which[job], np.stack([v[at] for v in values])
+    live = np.flatnonzero(area != 0)
+    every = len(live) == len(area)
+    if not every:
+        x, y, area = x[:, live], y[:, live], area[live]
+    # 1. The edge table: corners by y (top, middle, bottom), edges from their
+    # upper end. A horizontal edge's slope is never used: it has no scan line.
+    order = np.argsort(y, axis=0, kind="stable")
+    sx = np.take_along_axis(x, order, axis=0)
+    sy = np.take_along_axis(y, order, axis=0)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        slope_long = (sx[2] - sx[0]) / (sy[2] - sy[0])
+        slope_upper = np.where(sy[1] != sy[0], (sx[1] - sx[0]) / (sy[1] - sy[0]), 0.0)
+        slope_lower = np.where(sy[2] != sy[1], (sx[2] - sx[1]) / (sy[2] - sy[1]), 0.0)
+    # 2. The scan lines of each part, ceil(y_top) <= y < ceil(y_middle) and
+    # ceil(y_middle) <= y < ceil(y_bottom), cut to the window.
+    first = np.clip(np.ceil(sy), 0, height).astype(np.int64)
+    counts = np.stack([first[1] - first[0], first[2] - first[1]], axis=1).ravel()
+    part = np.repeat(np.arange(len(counts)), counts)  # 2 t: upper part of t, 2 t + 1: lower
+    tri = part >> 1
+    lower = (part & 1).astype(bool)
+    offsets = np.cumsum(counts) - counts
+    row_y = first[lower.astype(np.int64), tri] + (np.arange(len(part)) - offsets[part])
+    yy = row_y.astype(np.float64)
+    # 3. The crossings of the long and the short edge, and the spans between.
+    x_long = sx[0, tri] + (yy - sy[0, tri]) * slope_long[tri]
+    x_short = np.where(
+        lower,
+        sx[1, tri] + (yy - sy[1, tri]) * slope_lower[tri],
+        sx[0, tri] + (yy - sy[0, tri]) * slope_upper[tri],
+    )
+    start = np.clip(np.ceil(np.minimum(x_long, x_short)), 0, width).astype(np.int64)
+    end = np.clip(np.ceil(np.maximum(x_long, x_short)), 0, width).astype(np.int64)
+    keep = np.flatnonzero(start < end)
+    tri, row_y, yy, start, end = tri[keep], row_y[keep], yy[keep], start[keep], end[keep]
+    # 4. Weights by sub-areas at each span's first pixel, and their steps in x.
+    ax, ay, bx, by, cx, cy = x[0, tri], y[0, tri], x[1, tri], y[1, tri], x[2, tri], y[2, tri]
+    inverse = 1.0 / area[tri]
+    first_x = start.astype(np.float64)
+    wa, wb = twice_area(first_x, yy, bx, by, cx, cy), twice_area(first_x, yy, cx, cy, ax, ay)
+    wa *= inverse
+    wb *= inverse
+    step_a, step_b = (by - cy) * inverse, (cy - ay) * inverse
+    counts = end - start
+    span = np.repeat(np.arange(len(start)), counts)
+    offsets = np.cumsum(counts) - counts
+    along = np.arange(len(span))
+    pixel = (row_y * width + start - offsets)[span] + along
+    k = (along - offsets[span]).astype(np.float64)  # pixels from the span's first
+    bary = np.empty((3, len(span)))
+    np.multiply(k, step_a[span], out=bary[0])
+    bary[0] += wa[span]
+    np.multiply(k, step_b[span], out=bary[1])
+    bary[1] += wb[span]
+    np.subtract(1.0, bary[0], out=bary[2])
+    bary[2] -= bary[1]
+    return pixel, (tri[span] if every else live[tri[span]]), bary

@@ -70,7 +70,7 @@ from graphics._checks import (
     check_vector,
     is_zero_area,
 )
-from graphics._geometry import dot_columns, dot_rows, mix, mix_rows, twice_area
+from graphics._geometry import dot_columns, mix, mix_rows, twice_area
 from graphics.camera import ndc_to_pixel
 from graphics.illumination import Light, Material, check_lighting, shade_rows
 from graphics.rasterization import fill_triangles_rows
@@ -477,10 +477,15 @@ def _to_world(
     world = v @ model[:3, :3].T + model[:3, 3]
     if np.linalg.det(model[:3, :3]) < 0:
         f = f[:, ::-1]
-    corners = world[f]
-    e1, e2 = corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0]
-    cross = np.cross(e1, e2)
-    flat = is_zero_area(np.sqrt(dot_rows(cross, cross)), dot_rows(e1, e1) + dot_rows(e2, e2))
+    # The cross product of two edges, on component rows (see graphics._geometry).
+    rows = np.ascontiguousarray(world.T)
+    corners = np.ascontiguousarray(f.T)
+    a = np.take(rows, corners[0], axis=1)
+    e1, e2 = np.take(rows, corners[1], axis=1) - a, np.take(rows, corners[2], axis=1) - a
+    cross = e1[[1, 2, 0]] * e2[[2, 0, 1]] - e1[[2, 0, 1]] * e2[[1, 2, 0]]
+    flat = is_zero_area(
+        np.sqrt(dot_columns(cross, cross)), dot_columns(e1, e1) + dot_columns(e2, e2)
+    )
     drawn = np.flatnonzero(~flat)
     return world, (f if len(drawn) == len(f) else f[drawn]), drawn
 
@@ -630,8 +635,11 @@ def render(
         lit, highlight = _light(shading, world, f, normals, frags, eye, lights, [matte, gloss])
         texel = sample_bilinear(tex, _uv_at_fragments(coords, f, model, frags))
         color = texel.T * lit + highlight
-    # Interpolated colours may stray past 1 by a rounding error.
-    image[frags.pixel] = np.clip(color, 0.0, 1.0, out=color).T
+    # Interpolated colours may stray past 1 by a rounding error. (One channel
+    # at a time: a scatter of contiguous rows is faster than one of columns.)
+    np.clip(color, 0.0, 1.0, out=color)
+    for channel in range(3):
+        image[frags.pixel, channel] = color[channel]
     return image.reshape(h, w, 3)
 
 
