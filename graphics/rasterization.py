@@ -1030,17 +1030,38 @@ def fill_triangles_rows(
     wa *= inverse
     wb *= inverse
     step_a, step_b = (by - cy) * inverse, (cy - ay) * inverse
-    counts = end - start
-    span = np.repeat(np.arange(len(start)), counts)
-    offsets = np.cumsum(counts) - counts
-    along = np.arange(len(span))
-    pixel = (row_y * width + start - offsets)[span] + along
-    k = (along - offsets[span]).astype(np.float64)  # pixels from the span's first
-    bary = np.empty((3, len(span)))
-    np.multiply(k, step_a[span], out=bary[0])
-    bary[0] += wa[span]
-    np.multiply(k, step_b[span], out=bary[1])
-    bary[1] += wb[span]
-    np.subtract(1.0, bary[0], out=bary[2])
-    bary[2] -= bary[1]
-    return pixel, (tri[span] if every else live[tri[span]]), bary
+    if not every:
+        tri = live[tri]
+    # The spans' pixels, a few thousand at a time so that the temporaries stay
+    # in cache: each step is a cheap pass over them, so memory traffic sets
+    # the time.
+    ends = np.cumsum(end - start)
+    firsts = ends - (end - start)
+    total = int(ends[-1]) if len(ends) else 0
+    pixel = np.empty(total, dtype=np.int64)
+    which = np.empty(total, dtype=np.int64)
+    bary = np.empty((3, total))
+    base = row_y * width + start - firsts  # pixel = base + running index
+    cuts = [0, *np.searchsorted(ends, np.arange(_PIXELS, total, _PIXELS), side="right"), len(ends)]
+    for s0, s1 in zip(cuts[:-1], cuts[1:], strict=True):
+        if s0 == s1:
+            continue
+        p0, p1 = int(firsts[s0]), int(ends[s1 - 1])
+        span = np.repeat(np.arange(s0, s1), end[s0:s1] - start[s0:s1])
+        along = np.arange(p0, p1)
+        pixel[p0:p1] = base[span] + along
+        which[p0:p1] = tri[span]
+        k = (along - firsts[span]).astype(np.float64)  # pixels from the span's first
+        a, b, c = bary[0, p0:p1], bary[1, p0:p1], bary[2, p0:p1]
+        np.multiply(k, step_a[span], out=a)
+        a += wa[span]
+        np.multiply(k, step_b[span], out=b)
+        b += wb[span]
+        np.subtract(1.0, a, out=c)
+        c -= b
+    return pixel, which, bary
+
+
+# Pixels expanded per batch in fill_triangles_rows: the batch's temporaries
+# (64 KiB each) stay in cache.
+_PIXELS = 1 << 13
