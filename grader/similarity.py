@@ -307,6 +307,9 @@ def _side_by_side(a: dict[str, str], b: dict[str, str]) -> list[dict[str, Any]]:
     for name in sorted(set(a) & set(b)):
         fa, fb = _fingerprint(a[name]), _fingerprint(b[name])
         union = fa.hashes | fb.hashes
-        similarity = len(fa.hashes & fb.hashes) / len(union) if union else 0.0
+        if union:
+            similarity = len(fa.hashes & fb.hashes) / len(union)
+        else:  # too short for a fingerprint: the same tokens, or not
+            similarity = float(normalized(a[name]) == normalized(b[name]))
         shown.append({"function": name, "similarity": similarity, "a": a[name], "b": b[name]})
     return sorted(shown, key=lambda f: -f["similarity"])
