@@ -12,7 +12,8 @@ on the diffuse *and* specular terms (:func:`attenuation`), and coloured
 lights, where every intensity and coefficient is an RGB triple and the
 equation holds per channel. :func:`phong_intensity` is the equation;
 :class:`Light`, :class:`Material` and :func:`shade` apply it to many points
-and several lights.
+and several lights. All of them, and :func:`graphics.render.render` through
+:func:`shade_rows`, share one lighting kernel, :func:`lambert_and_highlight`.
 
 As the errata say, a light behind the surface gives nothing: the model uses
 ``max(0, l·n)`` and ``max(0, v·r)``, and no specular term where ``l·n <= 0``.

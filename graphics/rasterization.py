@@ -7,6 +7,19 @@ slope, then polygons by scan line (edge table, active edges, odd parity) and
 triangles with their barycentric weights, which the z-buffer in
 :mod:`graphics.visibility` uses.
 
+Where the lecture's algorithm is a loop, the loop is here under its own
+name and the fast version beside it, tested to give the same pixels; the
+fast one's docstring says how it maps onto the loop's steps:
+
+==========================  =================================================
+the lecture's loop          without the loop
+==========================  =================================================
+:func:`line_midpoint_loop`  :func:`line_midpoint` (the decisions in closed form)
+:func:`fill_polygon_loop`   :func:`fill_polygon` (all scan lines at once)
+:func:`fill_triangle`       :func:`fill_triangles` (all triangles at once,
+                            as :mod:`graphics.render` draws a mesh)
+==========================  =================================================
+
 Conventions: the centre of pixel ``(x, y)`` is the point ``(x, y)``; window
 origin top-left, y down; pixels come back as ``int64`` arrays of ``(x, y)``
 rows, masks as ``bool`` arrays indexed ``[y, x]``.
