@@ -9,7 +9,17 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from graphics.illumination import Light, Material, attenuation, phong_intensity, reflect, shade
+from graphics.illumination import (
+    Light,
+    Material,
+    attenuation,
+    check_lighting,
+    lambert_and_highlight,
+    phong_intensity,
+    reflect,
+    shade,
+    shade_rows,
+)
 
 UP = np.array([0.0, 0.0, 1.0])
 
@@ -429,3 +439,46 @@ def test_shade_rejects_lights_that_are_not_a_sequence():
         ValueError, match=r"lights must be a Light or a sequence of Lights; got int"
     ):
         shade([[0.0, 0.0, 0.0]], [[0.0, 0.0, 1.0]], [0.0, 0.0, 5.0], 5, Material())
+
+
+# --- the one lighting kernel ---------------------------------------------------------------
+
+
+def test_shade_rows_is_shade_on_component_rows():
+    rng = np.random.default_rng(0)
+    points, normals = rng.normal(size=(50, 3)), rng.normal(size=(50, 3))
+    lights = [Light([3.0, 4.0, 5.0], attenuation=(0.5, 0.1, 0.02)), Light([-4.0, 1.0, 2.0])]
+    material = Material(kd=[0.5, 0.4, 0.3], shininess=7.5)
+    rows = shade_rows(points.T, normals.T, [0.0, 0.0, 8.0], lights, material)
+    assert rows.shape == (3, 50)
+    np.testing.assert_allclose(rows.T, shade(points, normals, [0.0, 0.0, 8.0], lights, material))
+
+
+def test_shade_rows_rejects_points_as_rows_of_three():
+    with pytest.raises(ValueError, match=r"points must have shape \(3, N\); got \(2, 4\)"):
+        shade_rows(np.zeros((2, 4)), np.zeros((2, 4)), UP, [], Material())
+
+
+@pytest.mark.parametrize("shininess", [0.0, 1.0, 7.5, 32.0, 100.0])
+def test_lambert_and_highlight_is_the_phong_factors(shininess):
+    rng = np.random.default_rng(1)
+    n, l, v = (rng.normal(size=(3, 200)) for _ in range(3))  # noqa: E741
+    n, l, v = (x / np.linalg.norm(x, axis=0) for x in (n, l, v))  # noqa: E741
+    diffuse, specular = lambert_and_highlight(n, l, v, shininess)
+    ln = np.sum(l * n, axis=0)
+    r = 2 * ln * n - l
+    expected = np.where(ln > 0, np.maximum(np.sum(v * r, axis=0), 0.0) ** shininess, 0.0)
+    np.testing.assert_allclose(diffuse, np.maximum(ln, 0.0), atol=1e-15)
+    np.testing.assert_allclose(specular, expected, rtol=1e-13, atol=1e-15)
+
+
+def test_check_lighting_makes_a_list_and_names_what_is_wrong():
+    light = Light([0.0, 0.0, 1.0])
+    assert check_lighting(light, Material()) == [light]
+    assert check_lighting((light, light), Material()) == [light, light]
+    with pytest.raises(
+        ValueError, match="lights must be a Light or a sequence of Lights; got bytes"
+    ):
+        check_lighting(b"lamp", Material())
+    with pytest.raises(ValueError, match="material must be a Material; got NoneType"):
+        check_lighting([light], None)
