@@ -26,10 +26,12 @@ ROOT_FLAG := $(if $(filter 0,$(shell id -u)),--allow-root)
 
 # JupyterLab at the repository root, so docs/ (which the notebooks cite) is one click away,
 # showing notebooks/ first. .jupyter/ is the project's own Jupyter configuration, read
-# before the user's: it turns off the "official Jupyter news" pop-up.
+# before the user's: it turns off the "official Jupyter news" pop-up. LAB_ARGS passes more
+# options (`make lab LAB_ARGS=--port=9999`).
+LAB_ARGS ?=
 lab: $(LAB_STAMP)
 	JUPYTER_CONFIG_PATH="$(CURDIR)/.jupyter" $(VENV)/bin/jupyter lab $(ROOT_FLAG) \
-		--ServerApp.root_dir="$(CURDIR)" --LabApp.default_url=/lab/tree/notebooks
+		--ServerApp.root_dir="$(CURDIR)" --LabApp.default_url=/lab/tree/notebooks $(LAB_ARGS)
 
 # make reports any failing recipe as 2; .ci/run reads pytest's own exit code from here.
 test: $(STAMP)

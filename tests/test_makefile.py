@@ -6,10 +6,18 @@ import json
 import os
 import re
 import shlex
+import signal
+import socket
 import subprocess
 import sys
+import time
 import tomllib
+import urllib.error
+import urllib.parse
+import urllib.request
 from pathlib import Path
+
+import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 ANNOUNCEMENTS = "@jupyterlab/apputils-extension:announcements"
@@ -98,3 +106,64 @@ def test_every_dependency_of_the_course_is_in_the_lock():
     pins = (ROOT / "constraints.txt").read_text().splitlines()
     locked = {pin.split("==")[0].lower().replace("_", "-") for pin in pins if "==" in pin}
     assert names - locked == set(), "not in constraints.txt: run `make lock`"
+
+
+def _free_port() -> int:
+    with socket.socket() as sock:
+        sock.bind(("127.0.0.1", 0))
+        return sock.getsockname()[1]
+
+
+class _NoRedirect(urllib.request.HTTPRedirectHandler):
+    def redirect_request(self, *args, **kwargs):
+        return None
+
+
+def test_make_lab_serves_the_repository_opens_on_the_notebooks_and_has_no_news(tmp_path):
+    port = _free_port()
+    venv = Path(sys.prefix)
+    options = f"--port={port} --ServerApp.ip=127.0.0.1 --no-browser --ServerApp.token="
+    log = (tmp_path / "lab.log").open("w")
+    # The real `make lab`, in this venv, told not to reinstall (-o: take the stamp as is).
+    lab = subprocess.Popen(
+        ["make", "--no-print-directory", "lab", f"VENV={venv}", f"LAB_ARGS={options}"]
+        + ["-o", str(venv / ".installed-lab")],
+        cwd=ROOT,
+        stdout=log,
+        stderr=subprocess.STDOUT,
+        start_new_session=True,
+    )
+    url = f"http://127.0.0.1:{port}"
+    try:
+        deadline = time.monotonic() + 60
+        while True:
+            try:
+                urllib.request.urlopen(f"{url}/api/status", timeout=2).close()
+                break
+            except OSError:
+                assert lab.poll() is None, (tmp_path / "lab.log").read_text()
+                assert time.monotonic() < deadline, (tmp_path / "lab.log").read_text()
+                time.sleep(0.3)
+        opener = urllib.request.build_opener(_NoRedirect)
+        with pytest.raises(urllib.error.HTTPError) as redirect:
+            opener.open(f"{url}/", timeout=10)
+        location = urllib.parse.urlsplit(redirect.value.headers["Location"])
+        assert location.path == "/lab/tree/notebooks", location
+
+        def listing(folder: str) -> set[str]:
+            with urllib.request.urlopen(f"{url}/api/contents/{folder}", timeout=10) as reply:
+                return {item["name"] for item in json.load(reply)["content"]}
+
+        assert {"notebooks", "docs", "solutions"} <= listing("")
+        assert "conventions.md" in listing("docs")
+        assert "01_transformations_2d.ipynb" in listing("notebooks")
+        with urllib.request.urlopen(f"{url}/lab/tree/notebooks", timeout=30) as reply:
+            page = reply.read().decode()
+        config = json.loads(
+            re.search(r'id="jupyter-config-data"[^>]*>\s*(\{.*?\})\s*</script>', page, re.S)[1]
+        )
+        assert ANNOUNCEMENTS in config["disabledExtensions"]
+    finally:
+        os.killpg(lab.pid, signal.SIGTERM)
+        lab.wait(timeout=30)
+        log.close()
