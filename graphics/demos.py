@@ -250,7 +250,7 @@ def interact(**controls: Any) -> Callable[[Callable[..., Any]], Callable[..., An
 
     Used as ``ipywidgets.interact`` is, as a decorator with one control per
     argument: a widget (``FloatSlider(...)``) or an abbreviation (``(0, 10)``).
-    The function runs once at once and again on every change; what it prints
+    The function runs right away and again on every change; what it prints
     and shows (figures, notes) replaces the output below the controls in one
     piece, so notebook runners such as ``jupyter nbconvert --execute`` never
     wait on a demo cell (``docs/notebook-execution.md``).
