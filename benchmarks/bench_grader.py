@@ -136,8 +136,7 @@ def _synthetic_class(folder: Path, size: int) -> list:
 
     learners = sorted(p.name for p in EXAMPLES.iterdir() if p.name != "cy")
     graded = {
-        name: grade_one(EXAMPLES / name / NOTEBOOK.name, name=name, timeout=2)
-        for name in learners
+        name: grade_one(EXAMPLES / name / NOTEBOOK.name, name=name, timeout=2) for name in learners
     }
     rows = []
     for i in range(size):
