@@ -20,18 +20,18 @@ from typing import Any
 from grader import wire
 from grader.errors import SubmissionError, exception_names
 from grader.results import QuestionResult, SubmissionResult
-from grader.submission import Submission
+from grader.submission import Call, Submission
 
 
 class NamespaceSubmission(Submission):
-    """The ``submission`` fixture over a dict of functions, in this process.
+    """Answers from a dict of functions, in this process.
 
     Examples
     --------
     >>> sub = NamespaceSubmission({"twice": lambda x: 2 * x})
-    >>> sub.twice(21)
+    >>> sub.answer(Call("twice", (21,)))
     42
-    >>> sub.thrice(1)
+    >>> sub.answer(Call("thrice", (1,)))
     Traceback (most recent call last):
     ...
     grader.errors.SubmissionError: the notebook defines no function thrice
@@ -43,7 +43,8 @@ class NamespaceSubmission(Submission):
         super().__init__()
         self._namespace = namespace
 
-    def _call(self, name: str, args: tuple[Any, ...], kwargs: dict[str, Any]) -> Any:
+    def answer(self, call: Call) -> Any:
+        name = call.name
         function = self._namespace.get(name)
         if function is None:
             raise SubmissionError("missing", f"the notebook defines no function {name}")
@@ -51,7 +52,7 @@ class NamespaceSubmission(Submission):
             raise SubmissionError(
                 "missing", f"{name} is a {wire.describe(function)}, not a function"
             )
-        args, kwargs = wire.roundtrip(tuple(args)), wire.roundtrip(dict(kwargs))
+        args, kwargs = wire.roundtrip(tuple(call.args)), wire.roundtrip(dict(call.kwargs))
         try:
             value = function(*args, **kwargs)
         except Exception as exc:  # the learner's error is the answer being graded

@@ -33,16 +33,18 @@ from collections import defaultdict
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from grader import intake
 from grader import notebook as nb
-from grader.errors import SubmissionError
 from grader.intake import InputError, safe_name
 from grader.results import SubmissionResult
 from grader.sandbox import Limits, SandboxError, SandboxSubmission, method
-from grader.submission import Submission
-from grader.suites import find_suites
+from grader.submission import DeadSubmission
+from grader.suites import find_suites, suite_for
+
+if TYPE_CHECKING:
+    from grader.plugin import SuiteRun
 
 __all__ = ["InputError", "Job", "Settings", "grade_all", "grade_one", "main", "plan", "safe_name"]
 
@@ -78,30 +80,25 @@ class Settings:
     secret_file: str | None = None
 
 
-@dataclass
+@dataclass(frozen=True)
 class Job:
-    """One notebook to grade: its file, its learner, which notebook it is, or why it can't be."""
+    """One notebook to grade: its file, its learner, which notebook it is, or why it can't be.
+
+    ``warnings`` go first in its row's warnings, ``report`` is the stem of its
+    learner's report files and ``shown`` how reports name the file
+    (``class.zip:alice/01_x.ipynb``; default ``path``).
+    """
 
     path: str
     submission: str
     notebook: str | None
     error: str | None = None
-    warnings: list[str] = field(default_factory=list)
+    warnings: tuple[str, ...] = ()
     report: str | None = None
-    shown: str | None = None  # how reports name the file (``class.zip:alice/01_x.ipynb``)
+    shown: str | None = None
 
-
-class DeadSubmission(Submission):
-    """Stands for a notebook that could not be read: every call fails with why."""
-
-    sandbox = "none"
-
-    def __init__(self, why: str) -> None:
-        super().__init__()
-        self._why = why
-
-    def _call(self, name: str, args: tuple[Any, ...], kwargs: dict[str, Any]) -> Any:
-        raise SubmissionError("missing", self._why)
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "warnings", tuple(self.warnings))
 
 
 def find_notebooks(paths: Iterable[str | os.PathLike[str]]) -> list[Path]:
@@ -184,6 +181,8 @@ def plan(
     jobs: list[Job] = []
     exact: dict[int, bool] = {}
     seen_identity: dict[tuple[str, tuple[int, int]], Job] = {}
+    # Notes for a job, by id(job), added to its warnings when the jobs are final.
+    notes: dict[int, list[str]] = defaultdict(list)
     for f in sorted(found, key=lambda f: f.path):
         notebook, error, is_exact = _which(f, known)
         if error is None and not f.by_folder and f.learner in by_folder:
@@ -210,7 +209,9 @@ def plan(
             first = seen_identity.get((f.learner, f.identity))
             if first is not None:
                 if f.path != first.path:
-                    first.warnings.append(f"{f.path} is the same file as {first.path}; graded once")
+                    notes[id(first)].append(
+                        f"{f.path} is the same file as {first.path}; graded once"
+                    )
                 continue
         job = Job(f.path, f.learner, notebook, error)
         if error is None and f.identity is not None:
@@ -218,10 +219,9 @@ def plan(
         exact[id(job)] = is_exact
         jobs.append(job)
 
-    jobs = _resolve_duplicates(jobs, exact, {f.path: f.mtime for f in found})
+    jobs = _resolve_duplicates(jobs, exact, {f.path: f.mtime for f in found}, notes)
     names = intake.output_names(job.submission for job in jobs)
-    for job in jobs:
-        job.report = names[job.submission]
+    jobs = [replace(job, warnings=notes[id(job)], report=names[job.submission]) for job in jobs]
     return sorted(jobs, key=lambda j: (j.submission, j.notebook or "", j.path))
 
 
@@ -231,7 +231,7 @@ def _learner_folder(f: intake.Found) -> str:
 
 
 def _resolve_duplicates(
-    jobs: list[Job], exact: dict[int, bool], mtimes: dict[str, float]
+    jobs: list[Job], exact: dict[int, bool], mtimes: dict[str, float], notes: dict[int, list[str]]
 ) -> list[Job]:
     """One job per (learner, notebook): the exactly named file, else the newest; others noted."""
     groups: dict[tuple[str, str], list[Job]] = defaultdict(list)
@@ -253,7 +253,7 @@ def _resolve_duplicates(
             if other is chosen:
                 continue
             why = f" ({other.error})" if other.error else ""
-            chosen.warnings.append(
+            notes[id(chosen)].append(
                 f"also handed in {other.path} for {notebook}{why}; graded {chosen.path}, {rule}"
             )
         kept.append(chosen)
@@ -265,60 +265,59 @@ def _resolve_duplicates(
 
 def grade_job(job: Job, settings: Settings) -> SubmissionResult:
     """Grade one job within its budget; never raises for anything a notebook does."""
-    from grader.plugin import run_suite
-
     started = time.monotonic()
     deadline = started + settings.budget
+    notebook, graded = job.notebook, _Graded()
     try:
-        result = _grade(job, settings, deadline, run_suite)
+        notebook, graded = _grade(job, settings, deadline)
     except (KeyboardInterrupt, SystemExit):
         raise
     except SandboxError as exc:
-        result = SubmissionResult(job.submission, job.notebook, job.path, error=str(exc))
+        graded = _Graded(error=str(exc))
     except BaseException as exc:  # noqa: BLE001  the batch goes on; the row says what broke
         text = "ran out of memory" if isinstance(exc, MemoryError) else f"{type(exc).__name__}"
-        result = SubmissionResult(
-            job.submission,
-            job.notebook,
-            job.path,
-            error=f"grader error: {text}: {str(exc)[:300]}",
-        )
-    result.warnings = list(job.warnings) + list(result.warnings)
-    result.seconds = time.monotonic() - started
-    if job.shown is not None:
-        result.path = job.shown
-    return result
+        graded = _Graded(error=f"grader error: {text}: {str(exc)[:300]}")
+    run = graded.run
+    return SubmissionResult(
+        job.submission,
+        notebook,
+        job.shown or job.path,
+        questions=list(run.questions) if run else [],
+        warnings=[*job.warnings, *graded.warnings, *(run.warnings if run else ())],
+        error=graded.error or (run.error if run else None),
+        sandbox=run.sandbox if run else None,
+        walls=list(run.walls) if run else [],
+        seconds=time.monotonic() - started,
+    )
 
 
-def _grade(job: Job, settings: Settings, deadline: float, run_suite: Callable) -> SubmissionResult:
-    def dead(why: str) -> SubmissionResult:
-        if job.notebook is None:
-            return SubmissionResult(job.submission, None, job.path, error=why)
-        result = run_suite(
-            job.notebook,
-            DeadSubmission(why),
-            suites_dir=settings.suites_dir,
-            name=job.submission,
-            public_only=settings.public_only,
-        )
-        result.error, result.path = why, job.path
-        return result
+@dataclass(frozen=True)
+class _Graded:
+    """What grading one job came to: the suite's run, the notebook's own warnings, an error."""
+
+    run: SuiteRun | None = None
+    warnings: tuple[str, ...] = ()
+    error: str | None = None  # wins over the run's
+
+
+def _grade(job: Job, settings: Settings, deadline: float) -> tuple[str | None, _Graded]:
+    """Which notebook ``job`` is and what grading it came to."""
+    from grader.plugin import SuiteRun, run_cases
 
     if job.error is not None:
-        return dead(job.error)
+        return job.notebook, _dead(job.notebook, job.error, settings)
     known = list(find_suites(settings.suites_dir))
     try:
         loaded = nb.load(job.path, known)
     except nb.NotebookError as exc:
-        return dead(str(exc))
+        return job.notebook, _dead(job.notebook, str(exc), settings)
     notebook = job.notebook or loaded.notebook
     if notebook is None:
-        return SubmissionResult(
-            job.submission,
-            None,
-            job.path,
-            error=f"{Path(job.path).name}: no question suite for it",
-        )
+        return None, _Graded(error=f"{Path(job.path).name}: no question suite for it")
+    try:
+        suite = suite_for(notebook, settings.suites_dir)
+    except KeyError as exc:
+        suite, missing = None, str(exc.args[0])
     submission = SandboxSubmission(
         loaded.cells,
         limits=settings.limits,
@@ -327,22 +326,30 @@ def _grade(job: Job, settings: Settings, deadline: float, run_suite: Callable) -
         deadline=deadline,
     )
     try:
-        result = run_suite(
-            notebook,
-            submission,
-            suites_dir=settings.suites_dir,
-            name=job.submission,
-            public_only=settings.public_only,
-        )
+        if suite is None:
+            run = SuiteRun(error=missing, sandbox=submission.sandbox)
+        else:
+            run = run_cases(suite, submission, public_only=settings.public_only)
     finally:
         submission.close()
-    result.path = job.path
-    result.warnings = loaded.warnings + result.warnings
-    if not loaded.cells:
-        result.warnings.insert(0, "the notebook has no code cells to grade")
-    if submission.sandbox_error:
-        result.error = submission.sandbox_error
-    return result
+    empty = ("the notebook has no code cells to grade",) if not loaded.cells else ()
+    return notebook, _Graded(run, (*empty, *loaded.warnings), submission.sandbox_error)
+
+
+def _dead(notebook: str | None, why: str, settings: Settings) -> _Graded:
+    """A notebook that cannot be graded: its suite's cases, each failing with ``why``."""
+    from grader.plugin import SuiteRun
+
+    if notebook is None:
+        return _Graded(error=why)
+    try:
+        suite = suite_for(notebook, settings.suites_dir)
+    except KeyError:
+        return _Graded(SuiteRun(sandbox=DeadSubmission.sandbox), error=why)
+    from grader.plugin import run_cases
+
+    run = run_cases(suite, DeadSubmission(why), public_only=settings.public_only)
+    return _Graded(run, error=why)
 
 
 def grade_one(
@@ -653,13 +660,22 @@ def write_reports(
     """``grades.csv`` plus a JSON (everything) and an HTML page (``hidden`` cases) per learner."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    jobs = [Job(r.path or "", r.submission, r.notebook) for r in results]
-    names = intake.output_names(j.submission for j in jobs)
-    for job in jobs:
-        job.report = names[job.submission]
+    names = intake.output_names(r.submission for r in results)
+    jobs = [
+        Job(r.path or "", r.submission, r.notebook, report=names[r.submission]) for r in results
+    ]
     reports = Reports(out, jobs, hidden=hidden)
     for index, result in enumerate(results):
         reports.add(index, result)
+
+
+def _archive_of(job: Job, unpacked: Sequence[Any]) -> Any:
+    """The unpacked zip ``job``'s file came from (the last that holds it), or None."""
+    found = None
+    for archive in unpacked:
+        if job.path.startswith(str(archive.root) + os.sep):
+            found = archive
+    return found
 
 
 def check_out(out: Path, submissions: Sequence[str | os.PathLike[str]], *, force: bool) -> None:
@@ -780,11 +796,12 @@ def main(
             else:
                 given.append(str(path))
         hide.append(str(scratch))
-        batch = plan(given, suites_dir, name_from=name_from)
-        for job in batch:
-            for archive in unpacked:
-                if job.path.startswith(str(archive.root) + os.sep):
-                    job.shown = archive.shown(job.path)
+        batch = [
+            replace(job, shown=archive.shown(job.path))
+            if (archive := _archive_of(job, unpacked)) is not None
+            else job
+            for job in plan(given, suites_dir, name_from=name_from)
+        ]
         settings = Settings(
             limits=limits or Limits(timeout=timeout),
             budget=budget,

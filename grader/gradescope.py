@@ -39,6 +39,7 @@ import sys
 import time
 import zipfile
 from collections.abc import Sequence
+from dataclasses import replace
 from pathlib import Path
 
 DISTRIBUTION = "graphics-course"
@@ -331,11 +332,9 @@ def run_autograder(
     prints (Gradescope keeps ``stdout`` for instructors): every case in full.
     """
     from grader import hidden
-    from grader.grade import DeadSubmission, grade_one
-    from grader.plugin import run_suite
+    from grader.grade import Job, Settings, grade_job
     from grader.report import gradescope as report
     from grader.report.text import submission_text
-    from grader.results import SubmissionResult
     from grader.sandbox import Limits, method
 
     root = Path(root)
@@ -346,31 +345,20 @@ def run_autograder(
     if os.environ.get(hidden.SECRET_FILE_ENV):
         hide.append(os.environ[hidden.SECRET_FILE_ENV])
     sandbox = method()
+    settings = Settings(limits=Limits(timeout=timeout), hide=tuple(hide), sandbox=sandbox)
     results = []
     for path, name in pairs:
         if path is None:
-            why = f"no notebook was uploaded ({name}.ipynb is graded)"
-            result = run_suite(name, DeadSubmission(why), name="submission")
-            result.error = why
+            job = Job("", "submission", name, f"no notebook was uploaded ({name}.ipynb is graded)")
         elif name is None:
-            result = SubmissionResult(
-                "submission",
-                None,
-                str(path),
-                error=f"{path.name}: cannot tell which notebook this is; name it like "
-                f"{known[0]}.ipynb",
-            )
+            why = f"{path.name}: cannot tell which notebook this is; name it like {known[0]}.ipynb"
+            job = Job(str(path), "submission", None, why)
         else:
-            result = grade_one(
-                path,
-                notebook=name,
-                name="submission",
-                limits=Limits(timeout=timeout),
-                hide=hide,
-                sandbox=sandbox,
-            )
-        if result.sandbox is None and path is not None and name is not None:
-            result.sandbox = sandbox
+            job = Job(str(path), "submission", name)
+        result = grade_job(job, settings)
+        if result.sandbox is None and job.error is None:
+            # The sandbox could not start: the mode that was tried is still worth saying.
+            result = replace(result, sandbox=sandbox)
         results.append(result)
         print(submission_text(result))
     report.write(

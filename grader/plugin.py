@@ -1,9 +1,10 @@
-"""The pytest plugin behind the suites: markers, the ``submission`` fixture, results.
+"""The pytest plugin behind the suites: markers, the ``submission`` fixture, outcomes.
 
 A suite marks each graded function with :func:`question` and the cases the
-learner may see with :data:`public`; :func:`run_suite` runs one suite
-in-process against one submission and turns the outcomes into a
-:class:`grader.results.SubmissionResult`.
+learner may see with :func:`public` (both registered markers:
+``grader_question`` and ``grader_public``); :func:`run_cases` runs one suite
+in-process against one submission and gives its :class:`SuiteRun`, and
+:func:`run_suite` the same as a :class:`grader.results.SubmissionResult`.
 """
 
 from __future__ import annotations
@@ -18,23 +19,27 @@ import shutil
 import sys
 import tempfile
 from collections.abc import Iterable
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import pytest
-from _pytest.mark.structures import Mark, MarkDecorator
 
 from grader import render
 from grader.errors import SubmissionError
 from grader.results import CaseResult, QuestionResult, SubmissionResult
-from grader.submission import Submission
-from grader.suites import suite_for
+from grader.submission import Call, Recorder, Submission
+from grader.suites import Suite, suite_for
 
 QUESTION_MARK = "grader_question"
 PUBLIC_MARK = "grader_public"
+MARKERS = {
+    QUESTION_MARK: f"{QUESTION_MARK}(name, points): a graded question",
+    PUBLIC_MARK: f"{PUBLIC_MARK}: a case check() shows the learner",
+}
 
 
-def question(name: str, points: float) -> MarkDecorator:
+def question(name: str, points: float) -> pytest.MarkDecorator:
     """Mark a test function as (part of) the question ``name`` worth ``points``.
 
     Several test functions may carry the same question (with the same points);
@@ -43,38 +48,28 @@ def question(name: str, points: float) -> MarkDecorator:
     Examples
     --------
     >>> mark = question("rotation_2d", points=2)
-    >>> mark.kwargs["name"], mark.kwargs["points"]
-    ('rotation_2d', 2.0)
+    >>> mark.name, mark.kwargs["name"], mark.kwargs["points"]
+    ('grader_question', 'rotation_2d', 2.0)
     """
     if not isinstance(name, str) or not name.isidentifier():
         raise ValueError(f"name must be a function name; got {name!r}")
     if isinstance(points, bool) or not isinstance(points, int | float) or not points > 0:
         raise ValueError(f"points must be a positive number; got {points!r}")
-    # Built directly rather than through ``pytest.mark`` so that importing a suite
-    # in any pytest session raises no unknown-mark warning.
-    mark = Mark(QUESTION_MARK, (), {"name": name, "points": float(points)}, _ispytest=True)
-    return MarkDecorator(mark, _ispytest=True)
+    return getattr(pytest.mark, QUESTION_MARK)(name=name, points=float(points))
 
 
-class _Public(MarkDecorator):
-    """The ``public`` mark, also callable on a case's values.
+def public(*values: Any, id: str | None = None) -> Any:  # noqa: A002  pytest's own word
+    """A case the learner sees: ``public(1.0, 2.0, id="unit")`` in a ``parametrize`` list.
 
-    ``public(0.0)`` is ``pytest.param(0.0, marks=public)``; ``public(1.0, 2.0,
-    id="unit")`` a case of two arguments; ``@public`` on a test function makes
-    all its cases public; ``marks=public`` works inside ``pytest.param``.
+    The same as ``pytest.param(1.0, 2.0, marks=pytest.mark.grader_public, id="unit")``.
+
+    Examples
+    --------
+    >>> case = public(0.5, id="half")
+    >>> case.values, case.id, [m.name for m in case.marks]
+    ((0.5,), 'half', ['grader_public'])
     """
-
-    def __call__(self, *values: Any, id: str | None = None) -> Any:  # noqa: A002
-        if (
-            len(values) == 1
-            and id is None
-            and (callable(values[0]) and hasattr(values[0], "__code__"))
-        ):
-            return super().__call__(values[0])
-        return pytest.param(*values, marks=self, id=id)
-
-
-public = _Public(Mark(PUBLIC_MARK, (), {}, _ispytest=True), _ispytest=True)
+    return pytest.param(*values, marks=getattr(pytest.mark, PUBLIC_MARK), id=id)
 
 
 def _first_line(text: str, limit: int = 300) -> str:
@@ -106,8 +101,44 @@ def describe_failure(exc: BaseException) -> tuple[str, str | None, str | None, A
     )
 
 
+@dataclass(frozen=True)
+class Outcome:
+    """What one case came to, before it is scored (see :class:`grader.results.CaseResult`)."""
+
+    passed: bool
+    message: str = ""
+    input: str | None = None
+    expected: str | None = None
+    got: str | None = None
+    images: dict[str, str] | None = None
+    output: str | None = None
+
+
+@dataclass(frozen=True)
+class SuiteRun:
+    """One suite run against one submission: what :func:`run_cases` gives.
+
+    ``warnings`` are the submission's (those raised after hidden cases began
+    without the learner's text) and then the suite's; ``error`` is set when the
+    suite itself could not run.
+    """
+
+    questions: tuple[QuestionResult, ...] = ()
+    warnings: tuple[str, ...] = ()
+    error: str | None = None
+    sandbox: str | None = None
+    walls: tuple[str, ...] = ()
+
+
+def _inputs(calls: list[Call]) -> str | None:
+    if not calls:
+        return None
+    text = "; ".join(render.call_repr(c.name, c.args, c.kwargs) for c in calls[:3])
+    return text + ("; …" if len(calls) > 3 else "")
+
+
 class GraderPlugin:
-    """Feeds one submission to one suite's tests and collects the outcomes."""
+    """Feeds one submission to one suite's tests and records the outcomes."""
 
     def __init__(
         self,
@@ -116,11 +147,13 @@ class GraderPlugin:
         public_only: bool = False,
         questions: Iterable[str] | None = None,
     ) -> None:
-        self.submission_object = submission
+        # Not ``self.submission``: that name is the fixture's.
+        self.recorder = Recorder(submission)
         self.public_only = public_only
         self.questions = set(questions) if questions is not None else None
         self.items: list[pytest.Item] = []
-        self.outcomes: dict[str, dict[str, Any]] = {}
+        self.outcomes: dict[str, Outcome] = {}
+        self.skipped: set[str] = set()
         self.points: dict[str, float] = {}
         self.errors: list[str] = []
         self.warnings: list[str] = []
@@ -136,8 +169,8 @@ class GraderPlugin:
             self.interrupted = True
 
     def pytest_configure(self, config: pytest.Config) -> None:
-        config.addinivalue_line("markers", f"{QUESTION_MARK}(name, points): a graded question")
-        config.addinivalue_line("markers", f"{PUBLIC_MARK}: a case check() shows the learner")
+        for line in MARKERS.values():
+            config.addinivalue_line("markers", line)
 
     def pytest_collectreport(self, report: pytest.CollectReport) -> None:
         if report.failed:
@@ -175,21 +208,22 @@ class GraderPlugin:
 
     def pytest_runtest_setup(self, item: pytest.Item) -> None:
         if self.hidden_from is None and item.get_closest_marker(PUBLIC_MARK) is None:
-            self.hidden_from = len(self.submission_object.warnings)
+            self.hidden_from = len(self.recorder.submission.warnings)
 
     @pytest.fixture
-    def submission(self, request: pytest.FixtureRequest) -> Submission:
+    def submission(self, request: pytest.FixtureRequest) -> Any:
         mark = request.node.get_closest_marker(QUESTION_MARK)
-        self.submission_object._begin(mark.kwargs["name"] if mark else None, request.node.name)
-        return self.submission_object
+        self.recorder.begin(mark.kwargs["name"] if mark else None, request.node.name)
+        return self.recorder.functions
 
     @pytest.hookimpl(wrapper=True)
     def pytest_runtest_makereport(self, item: pytest.Item, call: pytest.CallInfo[None]) -> Any:
         report = yield
-        if call.when == "teardown" or item.nodeid in self.outcomes:
+        if call.when == "teardown" or item.nodeid in self.outcomes or item.nodeid in self.skipped:
             return report
+        calls = self.recorder.calls
         if report.skipped:
-            self.outcomes[item.nodeid] = {"skipped": True}
+            self.skipped.add(item.nodeid)
         elif report.failed:
             exc = call.excinfo.value if call.excinfo is not None else None
             if exc is None:
@@ -201,68 +235,56 @@ class GraderPlugin:
                 )
             else:
                 message, expected, got, pictures = describe_failure(exc)
-            calls = getattr(self.submission_object, "_calls", [])
             printed = "\n".join(c.output for c in calls if c.output)
-            self.outcomes[item.nodeid] = {
-                "passed": False,
-                "message": message,
-                "expected": expected,
-                "got": got,
-                "images": pictures,
-                "input": self._input(),
-                "output": printed or None,
-            }
+            self.outcomes[item.nodeid] = Outcome(
+                False, message, _inputs(calls), expected, got, pictures, printed or None
+            )
         elif call.when == "call":
-            calls = getattr(self.submission_object, "_calls", [])
             value = calls[-1].value if calls and calls[-1].returned else None
             pictures = None
             if self.public_only and render.is_image(value) and min(value.shape[:2]) >= 8:
                 pictures = {"got": render.png_uri(value)}
-            self.outcomes[item.nodeid] = {
-                "passed": True,
-                "got": None if value is None else render.short_repr(value),
-                "input": self._input(),
-                "images": pictures,
-            }
+            got = None if value is None else render.short_repr(value)
+            self.outcomes[item.nodeid] = Outcome(
+                True, input=_inputs(calls), got=got, images=pictures
+            )
         return report
 
-    def _input(self) -> str | None:
-        calls = getattr(self.submission_object, "_calls", [])
-        if not calls:
-            return None
-        text = "; ".join(render.call_repr(c.name, c.args, c.kwargs) for c in calls[:3])
-        return text + ("; …" if len(calls) > 3 else "")
-
     def questions_result(self) -> list[QuestionResult]:
-        by_name: dict[str, QuestionResult] = {}
+        """Each question's cases, scored: ``points / cases`` for each case that passed."""
+        cases: dict[str, list[tuple[pytest.Item, Outcome]]] = {}
         for item in self.items:
             outcome = self.outcomes.get(item.nodeid)
-            if outcome is None or outcome.get("skipped"):
-                continue
-            name = item.get_closest_marker(QUESTION_MARK).kwargs["name"]
-            result = by_name.setdefault(name, QuestionResult(name, self.points[name]))
-            result.cases.append(
-                CaseResult(
-                    question=name,
-                    case=item.name,
-                    passed=outcome["passed"],
-                    points=0.0,
-                    max_points=0.0,
-                    message=outcome.get("message", ""),
-                    public=item.get_closest_marker(PUBLIC_MARK) is not None,
-                    input=outcome.get("input"),
-                    expected=outcome.get("expected"),
-                    got=outcome.get("got"),
-                    images=outcome.get("images"),
-                    output=outcome.get("output"),
+            if outcome is not None:
+                name = item.get_closest_marker(QUESTION_MARK).kwargs["name"]
+                cases.setdefault(name, []).append((item, outcome))
+        results = []
+        for name, scored in cases.items():
+            share = self.points[name] / len(scored)
+            results.append(
+                QuestionResult(
+                    name,
+                    self.points[name],
+                    [
+                        CaseResult(
+                            question=name,
+                            case=item.name,
+                            passed=outcome.passed,
+                            points=share if outcome.passed else 0.0,
+                            max_points=share,
+                            message=outcome.message,
+                            public=item.get_closest_marker(PUBLIC_MARK) is not None,
+                            input=outcome.input,
+                            expected=outcome.expected,
+                            got=outcome.got,
+                            images=outcome.images,
+                            output=outcome.output,
+                        )
+                        for item, outcome in scored
+                    ],
                 )
             )
-        for result in by_name.values():
-            share = result.points / len(result.cases)
-            for case in result.cases:
-                case.max_points = share
-                case.points = share if case.passed else 0.0
-        return list(by_name.values())
+        return results
 
 
 _INI = "[pytest]\n"
@@ -333,44 +355,31 @@ def _forget_module(path: Path) -> None:
             del sys.modules[name]
 
 
-def run_suite(
-    notebook: str,
+def run_cases(
+    suite: Suite,
     submission: Submission,
     *,
     public_only: bool = False,
     questions: Iterable[str] | None = None,
-    suites_dir: str | os.PathLike[str] | None = None,
-    name: str | None = None,
-) -> SubmissionResult:
-    """Run the suite of ``notebook`` in this process against ``submission``.
+) -> SuiteRun:
+    """Run ``suite`` in this process against ``submission``.
 
     Parameters
     ----------
-    notebook : str
-        The notebook's name, e.g. ``"01_transformations_2d"``.
+    suite : Suite
+        The suite (see :func:`grader.suites.suite_for`).
     submission : Submission
-        What the ``submission`` fixture hands the tests.
+        What answers the calls of the tests.
     public_only : bool
-        Run only the cases marked :data:`public` (what ``check()`` shows).
+        Run only the cases marked :func:`public` (what ``check()`` shows).
     questions : iterable of str, optional
         Run only these questions.
-    suites_dir : path, optional
-        Where the suites are (default: ``$GRADER_SUITES`` or ``grader/questions``).
-    name : str, optional
-        The submission's name in the result (default: the notebook's).
 
     Returns
     -------
-    SubmissionResult
+    SuiteRun
         ``error`` is set when the suite itself could not run.
     """
-    result = SubmissionResult(submission=name or notebook, notebook=notebook)
-    result.sandbox = submission.sandbox
-    try:
-        suite = suite_for(notebook, suites_dir)
-    except KeyError as exc:
-        result.error = str(exc.args[0])
-        return result
     plugin = GraderPlugin(submission, public_only=public_only, questions=questions)
     _forget_module(suite.path)
     args = [
@@ -398,17 +407,70 @@ def run_suite(
     learner = list(submission.warnings)
     if plugin.hidden_from is not None:
         learner[plugin.hidden_from :] = map(_after_hidden, learner[plugin.hidden_from :])
-    result.warnings = learner + plugin.warnings
+    error = None
     if plugin.errors:
-        result.error = _first_line("; ".join(plugin.errors), 2000)
+        error = _first_line("; ".join(plugin.errors), 2000)
     elif code not in (
         pytest.ExitCode.OK,
         pytest.ExitCode.TESTS_FAILED,
         pytest.ExitCode.NO_TESTS_COLLECTED,
     ):
-        result.error = (
+        error = (
             f"the question suite could not run (pytest exit {int(code)}): {log.getvalue()[-1500:]}"
         )
-    result.questions = plugin.questions_result()
-    result.walls = list(submission.walls)
-    return result
+    return SuiteRun(
+        questions=tuple(plugin.questions_result()),
+        warnings=(*learner, *plugin.warnings),
+        error=error,
+        sandbox=submission.sandbox,
+        walls=tuple(submission.walls),
+    )
+
+
+def run_suite(
+    notebook: str,
+    submission: Submission,
+    *,
+    public_only: bool = False,
+    questions: Iterable[str] | None = None,
+    suites_dir: str | os.PathLike[str] | None = None,
+    name: str | None = None,
+) -> SubmissionResult:
+    """Run the suite of ``notebook`` in this process against ``submission``.
+
+    Parameters
+    ----------
+    notebook : str
+        The notebook's name, e.g. ``"01_transformations_2d"``.
+    submission : Submission
+        What answers the calls of the tests.
+    public_only : bool
+        Run only the cases marked :func:`public` (what ``check()`` shows).
+    questions : iterable of str, optional
+        Run only these questions.
+    suites_dir : path, optional
+        Where the suites are (default: ``$GRADER_SUITES`` or ``grader/questions``).
+    name : str, optional
+        The submission's name in the result (default: the notebook's).
+
+    Returns
+    -------
+    SubmissionResult
+        ``error`` is set when the suite itself could not run.
+    """
+    try:
+        suite = suite_for(notebook, suites_dir)
+    except KeyError as exc:
+        return SubmissionResult(
+            name or notebook, notebook, error=str(exc.args[0]), sandbox=submission.sandbox
+        )
+    run = run_cases(suite, submission, public_only=public_only, questions=questions)
+    return SubmissionResult(
+        name or notebook,
+        notebook,
+        questions=list(run.questions),
+        warnings=list(run.warnings),
+        error=run.error,
+        sandbox=run.sandbox,
+        walls=list(run.walls),
+    )

@@ -53,7 +53,7 @@ def test_rotation_2d(submission, theta):
 @pytest.mark.parametrize(
     "r, s",
     [
-        pytest.param(2.0, 3.0, marks=public, id="2, 3"),
+        public(2.0, 3.0, id="2, 3"),
         pytest.param(-1.0, 0.5, id="mirror"),
         pytest.param(0.0, 4.0, id="zero"),
         pytest.param(1.5, 1.5, id="uniform"),
@@ -68,7 +68,7 @@ def test_scaling_2d(submission, r, s):
 @pytest.mark.parametrize(
     "x, y",
     [
-        pytest.param(0.5, 0.0, marks=public, id="x only"),
+        public(0.5, 0.0, id="x only"),
         pytest.param(0.0, -2.0, id="y only"),
         pytest.param(0.3, 1.7, id="both"),
         pytest.param(*_hidden(12).uniform(-2.0, 2.0, 2), id="random"),
@@ -130,7 +130,7 @@ def test_from_homogeneous_rejects_w_zero(submission, points):
 @pytest.mark.parametrize(
     "a, b",
     [
-        pytest.param(2.0, 3.0, marks=public, id="2, 3"),
+        public(2.0, 3.0, id="2, 3"),
         pytest.param(-1.5, 0.0, id="x only"),
         pytest.param(0.25, -7.0, id="both"),
         pytest.param(*_hidden(13).uniform(-10.0, 10.0, 2), id="random"),
@@ -144,7 +144,7 @@ def test_translation_2d(submission, a, b):
 @pytest.mark.parametrize(
     "theta, center",
     [
-        pytest.param(np.pi / 2, np.array([1.0, 1.0]), marks=public, id="quarter about (1, 1)"),
+        public(np.pi / 2, np.array([1.0, 1.0]), id="quarter about (1, 1)"),
         pytest.param(0.7, np.array([0.0, 0.0]), id="about the origin"),
         pytest.param(-2.0, np.array([3.0, -1.0]), id="negative angle"),
         pytest.param(1.1, np.array([-4.0, 2.5]), id="off centre"),
@@ -176,12 +176,8 @@ def _projective_3x3() -> np.ndarray:
 @pytest.mark.parametrize(
     "matrix, points",
     [
-        pytest.param(
-            ref.rotation_2d(np.pi / 2), np.array([[1.0, 0.0], [0.0, 2.0]]), marks=public, id="2x2"
-        ),
-        pytest.param(
-            ref.translation_2d(2.0, 3.0), np.array([[1.0, 1.0]]), marks=public, id="3x3 2D points"
-        ),
+        public(ref.rotation_2d(np.pi / 2), np.array([[1.0, 0.0], [0.0, 2.0]]), id="2x2"),
+        public(ref.translation_2d(2.0, 3.0), np.array([[1.0, 1.0]]), id="3x3 2D points"),
         pytest.param(
             ref.rotation_about_2d(0.4, [1.0, 2.0]), _hidden(2).normal(size=(6, 2)), id="affine"
         ),

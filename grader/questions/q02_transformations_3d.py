@@ -40,7 +40,7 @@ def _hidden(key: int) -> np.random.Generator:
 @pytest.mark.parametrize(
     "a, b, c",
     [
-        pytest.param(1.0, 2.0, 3.0, marks=public, id="1, 2, 3"),
+        public(1.0, 2.0, 3.0, id="1, 2, 3"),
         pytest.param(-0.5, 0.0, 4.0, id="mixed"),
         pytest.param(0.0, -7.0, 0.25, id="y only"),
         pytest.param(*_hidden(10).uniform(-10.0, 10.0, 3), id="random"),
@@ -54,7 +54,7 @@ def test_translation(submission, a, b, c):
 @pytest.mark.parametrize(
     "a, b, c",
     [
-        pytest.param(1.0, 2.0, 3.0, marks=public, id="1, 2, 3"),
+        public(1.0, 2.0, 3.0, id="1, 2, 3"),
         pytest.param(-1.0, 0.5, 2.0, id="mirror"),
         pytest.param(3.0, 3.0, 3.0, id="uniform"),
         pytest.param(*_hidden(11).uniform(-3.0, 3.0, 3), id="random"),
@@ -95,8 +95,8 @@ def test_rotation_z(submission, theta):
 @pytest.mark.parametrize(
     "axis, theta",
     [
-        pytest.param(np.array([0.0, 0.0, 1.0]), np.pi / 2, marks=public, id="z axis"),
-        pytest.param(np.array([0.0, 0.0, 2.0]), 0.3, marks=public, id="long axis"),
+        public(np.array([0.0, 0.0, 1.0]), np.pi / 2, id="z axis"),
+        public(np.array([0.0, 0.0, 2.0]), 0.3, id="long axis"),
         pytest.param(np.array([1.0, 1.0, 1.0]), 2 * np.pi / 3, id="diagonal"),
         pytest.param(np.array([0.0, -3.0, 0.0]), 1.0, id="minus y"),
         pytest.param(_hidden(0).normal(size=3), 0.8, id="random 1"),
@@ -121,11 +121,10 @@ def _random_frame(seed: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 @pytest.mark.parametrize(
     "u, v, n",
     [
-        pytest.param(
+        public(
             np.array([0.0, 1.0, 0.0]),
             np.array([-1.0, 0.0, 0.0]),
             np.array([0.0, 0.0, 1.0]),
-            marks=public,
             id="quarter turn",
         ),
         pytest.param(*_random_frame(2), id="random 1"),
@@ -148,11 +147,10 @@ def test_change_of_basis(submission, u, v, n):
 @pytest.mark.parametrize(
     "u, v, n",
     [
-        pytest.param(
+        public(
             np.array([1.0, 0.0, 0.0]),
             np.array([1.0, 1.0, 0.0]),
             np.array([0.0, 0.0, 1.0]),
-            marks=public,
             id="not orthogonal",
         )
     ],

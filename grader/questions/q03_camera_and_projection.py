@@ -70,8 +70,8 @@ def _same_projection(got, expected):
 @pytest.mark.parametrize(
     "eye, center, up",
     [
-        pytest.param([0.0, 0.0, 5.0], [0.0, 0.0, 0.0], [0.0, 1.0, 0.0], marks=public, id="on z"),
-        pytest.param([3.0, 2.0, 1.0], [0.0, 0.0, 0.0], [0.0, 1.0, 0.0], marks=public, id="oblique"),
+        public([0.0, 0.0, 5.0], [0.0, 0.0, 0.0], [0.0, 1.0, 0.0], id="on z"),
+        public([3.0, 2.0, 1.0], [0.0, 0.0, 0.0], [0.0, 1.0, 0.0], id="oblique"),
         pytest.param([1.0, 5.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, -1.0], id="from above"),
         pytest.param([0.0, 0.0, 1.0], [0.0, 0.0, 0.0], [0.0, 3.0, 0.0], id="long up"),
         pytest.param([0.0, 0.0, 1.0], [0.0, 0.0, 0.0], [0.3, 1.0, 0.2], id="tilted up"),
@@ -96,7 +96,7 @@ def test_look_at_rejects_parallel_up(submission, eye, center, up):
 @pytest.mark.parametrize(
     "fovy, aspect, near, far",
     [
-        pytest.param(np.pi / 2, 2.0, 1.0, 3.0, marks=public, id="90 degrees"),
+        public(np.pi / 2, 2.0, 1.0, 3.0, id="90 degrees"),
         pytest.param(np.pi / 3, 1.0, 0.1, 100.0, id="60 degrees"),
         pytest.param(0.5, 16 / 9, 2.0, 5.0, id="narrow"),
         pytest.param(2.5, 0.75, 0.5, 50.0, id="wide"),
@@ -144,9 +144,7 @@ def test_orthographic(submission, bounds):
 @pytest.mark.parametrize(
     "v, q, n",
     [
-        pytest.param(
-            [0.0, 0.0, 1.0], [0.0, 0.0, 0.0], [0.0, 0.0, 1.0], marks=public, id="onto z=0"
-        ),
+        public([0.0, 0.0, 1.0], [0.0, 0.0, 0.0], [0.0, 0.0, 1.0], id="onto z=0"),
         pytest.param([1.0, 0.0, -1.0], [0.0, 0.0, 0.0], [0.0, 0.0, 1.0], id="oblique"),
         pytest.param([0.0, 1.0, 0.0], [0.0, 2.0, 0.0], [0.0, 3.0, 0.0], id="long normal"),
         pytest.param(*_hidden(1).normal(size=(3, 3)).tolist(), id="random"),
@@ -161,7 +159,7 @@ def test_parallel_projection(submission, v, q, n):
 @pytest.mark.parametrize(
     "q, n",
     [
-        pytest.param([0.0, 0.0, -1.0], [0.0, 0.0, 1.0], marks=public, id="z = -1"),
+        public([0.0, 0.0, -1.0], [0.0, 0.0, 1.0], id="z = -1"),
         pytest.param([0.0, 0.0, -2.0], [0.0, 0.0, -1.0], id="flipped normal"),
         pytest.param([1.0, 2.0, 3.0], [0.5, 0.0, 2.0], id="oblique"),
         pytest.param(*_hidden(2).normal(size=(2, 3)).tolist(), id="random"),
@@ -185,8 +183,8 @@ def _pair(got, expected):
 @pytest.mark.parametrize(
     "px, py, width, height",
     [
-        pytest.param(500, 250, 1000, 1000, marks=public, id="lecture example"),
-        pytest.param(0, 0, 640, 480, marks=public, id="top-left corner"),
+        public(500, 250, 1000, 1000, id="lecture example"),
+        public(0, 0, 640, 480, id="top-left corner"),
         pytest.param(640.0, 480.0, 640, 480, id="bottom-right corner"),
         pytest.param(12.5, 300.25, 800, 600, id="fractional"),
         pytest.param(
@@ -205,7 +203,7 @@ def test_pixel_to_ndc(submission, px, py, width, height):
 @pytest.mark.parametrize(
     "x, y, width, height",
     [
-        pytest.param(0.0, 0.5, 1000, 1000, marks=public, id="lecture example"),
+        public(0.0, 0.5, 1000, 1000, id="lecture example"),
         pytest.param(-1.0, 1.0, 640, 480, id="top-left corner"),
         pytest.param(0.25, -0.75, 800, 600, id="inside"),
         pytest.param(np.array([-1.0, 0.0, 0.5]), np.array([1.0, -1.0, 0.2]), 64, 32, id="arrays"),

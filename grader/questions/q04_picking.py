@@ -54,8 +54,8 @@ ORTHO = camera.orthographic(-2.0, 2.0, -1.5, 1.5, 0.5, 20.0)
 @pytest.mark.parametrize(
     "ndc, view, projection",
     [
-        pytest.param(np.array([0.0, 0.0, -1.0]), VIEW, PROJECTION, marks=public, id="centre near"),
-        pytest.param(np.array([[1.0, 1.0, -1.0]]), VIEW, PROJECTION, marks=public, id="corner"),
+        public(np.array([0.0, 0.0, -1.0]), VIEW, PROJECTION, id="centre near"),
+        public(np.array([[1.0, 1.0, -1.0]]), VIEW, PROJECTION, id="corner"),
         pytest.param(np.array([0.3, -0.4, 1.0]), VIEW, PROJECTION, id="far plane"),
         pytest.param(_hidden(0).uniform(-1, 1, (6, 3)), VIEW_2, PROJECTION_2, id="random"),
         pytest.param(_hidden(1).uniform(-1, 1, (4, 3)), VIEW_2, ORTHO, id="orthographic"),
@@ -76,8 +76,8 @@ def _ray(got, expected):
 @pytest.mark.parametrize(
     "px, py, width, height, view, projection",
     [
-        pytest.param(500, 500, 1000, 1000, VIEW, PROJECTION, marks=public, id="centre"),
-        pytest.param(250, 100, 1000, 1000, VIEW, PROJECTION, marks=public, id="upper left"),
+        public(500, 500, 1000, 1000, VIEW, PROJECTION, id="centre"),
+        public(250, 100, 1000, 1000, VIEW, PROJECTION, id="upper left"),
         pytest.param(600.5, 20.0, 800, 600, VIEW_2, PROJECTION_2, id="oblique camera"),
         pytest.param(0, 600, 800, 600, VIEW_2, PROJECTION_2, id="bottom-left corner"),
         pytest.param(100, 300, 400, 400, VIEW_2, ORTHO, id="orthographic"),
@@ -109,7 +109,7 @@ def _scene(seed: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 
 RAY_CASES = [
-    pytest.param(
+    public(
         np.array([0.25, 0.25, 1.0]),
         np.array([0.0, 0.0, -1.0]),
         np.array(
@@ -119,12 +119,9 @@ RAY_CASES = [
                 [[5.0, 5.0, 0.0], [6.0, 5.0, 0.0], [5.0, 6.0, 0.0]],
             ]
         ),
-        marks=public,
         id="hit, hit, miss",
     ),
-    pytest.param(
-        np.array([0.25, 0.25, 1.0]), np.array([0.0, 0.0, 1.0]), UNIT, marks=public, id="behind"
-    ),
+    public(np.array([0.25, 0.25, 1.0]), np.array([0.0, 0.0, 1.0]), UNIT, id="behind"),
     pytest.param(np.array([0.5, 0.0, 1.0]), np.array([0.0, 0.0, -1.0]), UNIT, id="on an edge"),
     pytest.param(np.array([0.0, 1.0, 3.0]), np.array([0.0, 0.0, -2.0]), UNIT, id="at a vertex"),
     pytest.param(np.array([0.6, 0.6, 1.0]), np.array([0.0, 0.0, -1.0]), UNIT, id="just outside"),
@@ -178,7 +175,7 @@ SHARED_EDGE = np.array(
 @pytest.mark.parametrize(
     "origin, direction, triangles",
     [
-        pytest.param(
+        public(
             np.array([0.25, 0.25, 1.0]),
             np.array([0.0, 0.0, -1.0]),
             np.array(
@@ -187,12 +184,9 @@ SHARED_EDGE = np.array(
                     [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]],
                 ]
             ),
-            marks=public,
             id="nearest is second",
         ),
-        pytest.param(
-            np.array([5.0, 5.0, 1.0]), np.array([0.0, 0.0, -1.0]), UNIT, marks=public, id="miss"
-        ),
+        public(np.array([5.0, 5.0, 1.0]), np.array([0.0, 0.0, -1.0]), UNIT, id="miss"),
         pytest.param(
             np.array([0.5, 0.5, 2.0]), np.array([0.0, 0.0, -1.0]), SHARED_EDGE, id="shared edge"
         ),

@@ -60,8 +60,8 @@ C = np.array([0.0, 1.0])
 @pytest.mark.parametrize(
     "a, b, c",
     [
-        pytest.param(A, B, C, marks=public, id="counter-clockwise"),
-        pytest.param(A, C, B, marks=public, id="clockwise"),
+        public(A, B, C, id="counter-clockwise"),
+        public(A, C, B, id="clockwise"),
         pytest.param(A, np.array([1.0, 1.0]), np.array([3.0, 3.0]), id="collinear"),
         pytest.param(*_hidden(0).normal(size=(3, 2)) * 10, id="random"),
         pytest.param(
@@ -149,8 +149,8 @@ TRIANGLE = (np.array([0.0, 0.0]), np.array([2.0, 0.0]), np.array([0.0, 2.0]))
 @pytest.mark.parametrize(
     "p, a, b, c",
     [
-        pytest.param(np.array([0.5, 0.5]), *TRIANGLE, marks=public, id="inside"),
-        pytest.param(np.array([1.5, 1.0]), *TRIANGLE, marks=public, id="outside"),
+        public(np.array([0.5, 0.5]), *TRIANGLE, id="inside"),
+        public(np.array([1.5, 1.0]), *TRIANGLE, id="outside"),
         pytest.param(np.array([1.0, 1.0]), *TRIANGLE, id="on the hypotenuse"),
         pytest.param(np.array([2.0, 0.0]), *TRIANGLE, id="at a corner"),
         pytest.param(np.array([0.5, 0.5]), TRIANGLE[0], TRIANGLE[2], TRIANGLE[1], id="clockwise"),
@@ -190,20 +190,18 @@ def test_triangulate(submission, polygon):
 
 
 P_CASES = [
-    pytest.param(
+    public(
         np.array([1.0, 1.0]),
         np.array([0.0, 0.0]),
         np.array([4.0, 0.0]),
         np.array([0.0, 4.0]),
-        marks=public,
         id="inside",
     ),
-    pytest.param(
+    public(
         np.array([[0.0, 0.0], [2.0, 2.0], [4.0, 4.0]]),
         np.array([0.0, 0.0]),
         np.array([4.0, 0.0]),
         np.array([0.0, 4.0]),
-        marks=public,
         id="corner, edge, outside",
     ),
     pytest.param(

@@ -60,7 +60,7 @@ def _close(got, expected):
 @pytest.mark.parametrize(
     "n, i0",
     [
-        pytest.param(3, 0.25, marks=public, id="3 from 0.25"),
+        public(3, 0.25, id="3 from 0.25"),
         pytest.param(2, 0.5, id="two"),
         pytest.param(256, 0.01, id="256 from 0.01"),
         pytest.param(5, 1.0, id="all ones"),
@@ -77,7 +77,7 @@ def test_intensity_levels(submission, n, i0):
 @pytest.mark.parametrize(
     "values, gamma",
     [
-        pytest.param(np.array([0.0, 0.25, 1.0]), 2.0, marks=public, id="gamma 2"),
+        public(np.array([0.0, 0.25, 1.0]), 2.0, id="gamma 2"),
         pytest.param(_hidden(0).uniform(0, 1, (4, 5)), 2.2, id="image, 2.2"),
         pytest.param(_hidden(1).uniform(0, 1, (3, 3, 3)), 1.8, id="rgb, 1.8"),
     ],
@@ -96,7 +96,7 @@ def test_gamma_encode_default(submission):
 @pytest.mark.parametrize(
     "values, gamma",
     [
-        pytest.param(np.array([0.0, 0.5, 1.0]), 2.0, marks=public, id="gamma 2"),
+        public(np.array([0.0, 0.5, 1.0]), 2.0, id="gamma 2"),
         pytest.param(_hidden(3).uniform(0, 1, (4, 5)), 2.2, id="image, 2.2"),
         pytest.param(_hidden(4).uniform(0, 1, 6), 2.6, id="2.6"),
     ],
@@ -167,11 +167,10 @@ def test_hsv_to_rgb(submission, hsv):
 @pytest.mark.parametrize(
     "c0, c1, t",
     [
-        pytest.param(
+        public(
             np.array([1.0, 0.0, 0.0]),
             np.array([0.0, 0.0, 1.0]),
             np.array([0.0, 0.5, 1.0]),
-            marks=public,
             id="red to blue",
         ),
         pytest.param(np.array([1.0, 0.0, 0.0]), np.array([0.0, 0.0, 1.0]), 0.25, id="scalar t"),
@@ -221,7 +220,7 @@ def test_to_gray(submission, rgb):
 @pytest.mark.parametrize(
     "image, levels",
     [
-        pytest.param(np.array([0.1, 0.2, 0.6, 0.9]), 3, marks=public, id="3 levels"),
+        public(np.array([0.1, 0.2, 0.6, 0.9]), 3, id="3 levels"),
         pytest.param(_hidden(13).uniform(0, 1, (5, 5)), 2, id="two levels"),
         pytest.param(_hidden(14).uniform(0, 1, (4, 4, 3)), 5, id="rgb, 5 levels"),
         pytest.param(_hidden(15).uniform(0, 1, 20), 256, id="256 levels"),
@@ -238,10 +237,9 @@ PALETTE = np.array([[0.0, 0.0, 0.0], [1.0, 1.0, 1.0], [1.0, 0.0, 0.0], [0.0, 0.4
 @pytest.mark.parametrize(
     "image, palette",
     [
-        pytest.param(
+        public(
             np.array([[0.9, 0.1, 0.2], [0.7, 0.8, 0.6], [0.1, 0.2, 0.1]]),
             PALETTE[:3],
-            marks=public,
             id="three colours",
         ),
         pytest.param(_hidden(16).uniform(0, 1, (5, 4, 3)), PALETTE, id="image"),
@@ -291,10 +289,9 @@ def test_pack_rgba(submission, rgba):
 @pytest.mark.parametrize(
     "src, dst",
     [
-        pytest.param(
+        public(
             np.array([1.0, 0.0, 0.0, 0.5]),
             np.array([0.0, 0.0, 1.0, 1.0]),
-            marks=public,
             id="half over opaque",
         ),
         pytest.param(
@@ -346,7 +343,7 @@ def _picture(got, expected):
 @pytest.mark.parametrize(
     "gray, levels, n",
     [
-        pytest.param(np.full((2, 4), 0.5), 2, 4, marks=public, id="half grey"),
+        public(np.full((2, 4), 0.5), 2, 4, id="half grey"),
         pytest.param(np.full((4, 4), 5 / 16), 2, 4, id="5 of 16"),
         pytest.param(_ramp(8, 32), 2, 4, id="ramp"),
         pytest.param(_hidden(23).uniform(0, 1, (12, 10)), 2, 8, id="random, 8x8"),
@@ -361,7 +358,7 @@ def test_dither_ordered(submission, gray, levels, n):
 @pytest.mark.parametrize(
     "gray, levels",
     [
-        pytest.param(np.full((2, 4), 0.5), 2, marks=public, id="half grey"),
+        public(np.full((2, 4), 0.5), 2, id="half grey"),
         pytest.param(_ramp(6, 24) * 0.98 + 0.01, 2, id="ramp"),
         pytest.param(_hidden(25).uniform(0, 1, (10, 12)), 2, id="random"),
         pytest.param(_hidden(26).uniform(0, 1, (8, 9)), 3, id="random, 3 levels"),
@@ -407,7 +404,7 @@ def assert_halftone(got, expected, gray, cell):
 @pytest.mark.parametrize(
     "gray, cell",
     [
-        pytest.param(np.array([[0.0, 1.0 / 9.0, 5.0 / 9.0]]), 3, marks=public, id="three greys"),
+        public(np.array([[0.0, 1.0 / 9.0, 5.0 / 9.0]]), 3, id="three greys"),
         pytest.param(np.array([[1.0, 0.5], [0.25, 0.75]]), 2, id="2x2 cells"),
         pytest.param(_hidden(27).uniform(0, 1, (5, 6)), 3, id="random"),
         pytest.param(_hidden(28).uniform(0, 1, (4, 3)), 4, id="random, 4x4 cells"),

@@ -53,12 +53,8 @@ def _unit_rows(seed: int, n: int, towards_z: bool = False) -> np.ndarray:
 @pytest.mark.parametrize(
     "l, n",
     [
-        pytest.param(
-            np.array([1.0, 1.0, 0.0]), np.array([0.0, 1.0, 0.0]), marks=public, id="45 degrees"
-        ),
-        pytest.param(
-            np.array([0.0, 0.0, 1.0]), np.array([0.0, 0.0, 1.0]), marks=public, id="straight up"
-        ),
+        public(np.array([1.0, 1.0, 0.0]), np.array([0.0, 1.0, 0.0]), id="45 degrees"),
+        public(np.array([0.0, 0.0, 1.0]), np.array([0.0, 0.0, 1.0]), id="straight up"),
         pytest.param(np.array([0.3, -0.2, 0.9]), np.array([0.0, 0.0, 5.0]), id="long normal"),
         pytest.param(_unit_rows(0, 6), _unit_rows(1, 6), id="random rows"),
         pytest.param(_unit_rows(2, 4), np.array([1.0, 2.0, 2.0]), id="rows, one normal"),
@@ -71,13 +67,12 @@ def test_reflect(submission, l, n):  # noqa: E741 - the lecture's name
 UP = np.array([0.0, 0.0, 1.0])
 # Positional order: n, l, v, ia, id, is_, ka, kd, ks, shininess.
 PHONG_CASES = [
-    pytest.param(
+    public(
         (UP, UP, UP, 0.0, 1.0, 1.0, 0.0, 0.5, 0.5, 10.0),
         {},
-        marks=public,
         id="light and eye overhead",
     ),
-    pytest.param(
+    public(
         (
             UP,
             np.array([1.0, 0.0, 1.0]),
@@ -91,7 +86,6 @@ PHONG_CASES = [
             8.0,
         ),
         {},
-        marks=public,
         id="mirror direction",
     ),
     pytest.param(
@@ -219,7 +213,7 @@ def test_phong_intensity(submission, args, kwargs):
 @pytest.mark.parametrize(
     "distance, coefficients",
     [
-        pytest.param(np.array([0.5, 1.0, 2.0, 4.0]), {}, marks=public, id="inverse square"),
+        public(np.array([0.5, 1.0, 2.0, 4.0]), {}, id="inverse square"),
         pytest.param(2.0, {}, id="a number"),
         pytest.param(
             np.array([0.0, 1.0, 3.0, 10.0]),

@@ -63,8 +63,8 @@ FOLD = (
 @pytest.mark.parametrize(
     "vertices, faces",
     [
-        pytest.param(*ONE_FACE, marks=public, id="one triangle"),
-        pytest.param(ONE_FACE[0], np.array([[0, 2, 1]]), marks=public, id="clockwise"),
+        public(*ONE_FACE, id="one triangle"),
+        public(ONE_FACE[0], np.array([[0, 2, 1]]), id="clockwise"),
         pytest.param(*TWO_FACES, id="two long faces"),
         pytest.param(*meshes.cube(), id="cube"),
         pytest.param(*_bumpy_plane(0), id="bumpy plane"),
@@ -90,7 +90,7 @@ WEIGHTINGS = ["uniform", "area", "inverse_area", "angle"]
 @pytest.mark.parametrize(
     "mesh",
     [
-        pytest.param(FOLD, marks=public, id="fold"),
+        public(FOLD, id="fold"),
         pytest.param(_bumpy_plane(1), id="bumpy plane"),
         pytest.param(_bumpy_sphere(2), id="bumpy sphere"),
     ],
@@ -116,11 +116,10 @@ def test_vertex_normals_default_is_angle(submission):
 @pytest.mark.parametrize(
     "vertices, faces, eye",
     [
-        pytest.param(
+        public(
             ONE_FACE[0],
             np.array([[0, 1, 2], [0, 2, 1]]),
             np.array([0.0, 0.0, 5.0]),
-            marks=public,
             id="front and back",
         ),
         pytest.param(*meshes.cube(), np.array([3.0, 2.0, 4.0]), id="cube, corner view"),
@@ -144,7 +143,7 @@ def test_backface_mask(submission, vertices, faces, eye):
 @pytest.mark.parametrize(
     "values, bary",
     [
-        pytest.param(np.eye(3), np.array([0.2, 0.3, 0.5]), marks=public, id="rgb corners"),
+        public(np.eye(3), np.array([0.2, 0.3, 0.5]), id="rgb corners"),
         pytest.param(
             _hidden(5).uniform(0, 1, (3, 3)), _hidden(6).dirichlet([1, 1, 1], 7), id="many points"
         ),

@@ -57,10 +57,9 @@ def _cylinder_points(seed: int, n: int) -> np.ndarray:
 @pytest.mark.parametrize(
     "points, height",
     [
-        pytest.param(
+        public(
             np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 1.0], [-1.0, 0.0, 2.0]]),
             2.0,
-            marks=public,
             id="quarter turns",
         ),
         pytest.param(np.array([[0.0, -2.0, 1.0], [1.0, -1e-3, 0.5]]), 1.0, id="below the x axis"),
@@ -91,16 +90,13 @@ UV_INSIDE = _hidden(4).uniform(0, 1, (25, 2))
 UV_OUTSIDE = _hidden(5).uniform(-1.5, 2.5, (25, 2))
 
 SAMPLE_CASES = [
-    pytest.param(
+    public(
         TEX_2x2,
         np.array([[0.25, 0.25], [0.75, 0.75], [0.25, 0.75]]),
         "repeat",
-        marks=public,
         id="2x2 texel centres",
     ),
-    pytest.param(
-        TEX_2x2, np.array([[0.1, 0.6], [0.4, 0.45]]), "clamp", marks=public, id="2x2 clamp"
-    ),
+    public(TEX_2x2, np.array([[0.1, 0.6], [0.4, 0.45]]), "clamp", id="2x2 clamp"),
     pytest.param(TEX_RGB, UV_INSIDE, "repeat", id="rgb inside"),
     pytest.param(TEX_RGB, UV_OUTSIDE, "repeat", id="rgb repeat outside"),
     pytest.param(TEX_RGB, UV_OUTSIDE, "clamp", id="rgb clamp outside"),
@@ -144,11 +140,10 @@ def test_mipmaps(submission, texture):
 @pytest.mark.parametrize(
     "duv_dx, duv_dy, size",
     [
-        pytest.param(
+        public(
             np.array([1 / 64, 0.0]),
             np.array([0.0, 1 / 64]),
             256,
-            marks=public,
             id="4 texels a pixel",
         ),
         pytest.param(np.array([1 / 1024, 0.0]), np.array([0.0, 1 / 1024]), 256, id="magnified"),
@@ -183,11 +178,10 @@ LEVELS_RGB = ref.mipmaps(_hidden(10).uniform(0, 1, (8, 8, 3)))
 @pytest.mark.parametrize(
     "levels, uv, lam",
     [
-        pytest.param(
+        public(
             ref.mipmaps(np.arange(16.0).reshape(4, 4)),
             np.array([[0.3, 0.6]]),
             0.5,
-            marks=public,
             id="between 0 and 1",
         ),
         pytest.param(LEVELS_RGB, UV_INSIDE[:10], 1.0, id="integer level"),
@@ -206,7 +200,7 @@ def test_sample_trilinear(submission, levels, uv, lam):
 @pytest.mark.parametrize(
     "height, strength",
     [
-        pytest.param(np.tile(np.arange(4.0), (3, 1)), 1.0, marks=public, id="ramp to the right"),
+        public(np.tile(np.arange(4.0), (3, 1)), 1.0, id="ramp to the right"),
         pytest.param(np.tile(np.arange(3.0)[:, None], (1, 4)), 0.5, id="ramp down the rows"),
         pytest.param(_hidden(12).uniform(0, 1, (6, 7)), 2.0, id="random"),
     ],
@@ -219,11 +213,10 @@ def test_bump_normals(submission, height, strength):
 @pytest.mark.parametrize(
     "vertices, normals, heights",
     [
-        pytest.param(
+        public(
             np.zeros((2, 3)),
             np.array([[0.0, 0.0, 2.0], [0.0, 3.0, 0.0]]),
             np.array([0.5, -1.0]),
-            marks=public,
             id="long normals",
         ),
         pytest.param(
@@ -260,11 +253,10 @@ def test_sphere_map_uv(submission, directions):
 @pytest.mark.parametrize(
     "position, eye, up",
     [
-        pytest.param(
+        public(
             np.zeros(3),
             np.array([5.0, 0.0, 0.0]),
             np.array([0.0, 0.0, 1.0]),
-            marks=public,
             id="viewer on x",
         ),
         pytest.param(
@@ -302,10 +294,9 @@ def test_billboard_rejects_parallel_up(submission):
 @pytest.mark.parametrize(
     "albedo, light_map",
     [
-        pytest.param(
+        public(
             np.full((2, 2, 3), 0.5),
             np.array([[0.0, 1.0], [2.0, 0.5]]),
-            marks=public,
             id="grey light",
         ),
         pytest.param(

@@ -134,8 +134,8 @@ def _rendered(got, expected):
 
 
 ZBUFFER_CASES = [
-    pytest.param(TWO, TWO_COLORS, 4, 4, marks=public, id="two triangles"),
-    pytest.param(TWO[::-1].copy(), TWO_COLORS[::-1].copy(), 4, 4, marks=public, id="other order"),
+    public(TWO, TWO_COLORS, 4, 4, id="two triangles"),
+    public(TWO[::-1].copy(), TWO_COLORS[::-1].copy(), 4, 4, id="other order"),
     pytest.param(
         _window_scene(4, 6, 24, 16, flat=False),
         _hidden(5).uniform(0, 1, (6, 3)),
@@ -173,7 +173,7 @@ def test_zbuffer(submission, triangles, colors, width, height):
 @pytest.mark.parametrize(
     "triangles, colors, width, height",
     [
-        pytest.param(TWO, TWO_COLORS, 4, 4, marks=public, id="two triangles"),
+        public(TWO, TWO_COLORS, 4, 4, id="two triangles"),
         pytest.param(
             _window_scene(10, 6, 24, 16, flat=True),
             _hidden(11).uniform(0, 1, (6, 3)),

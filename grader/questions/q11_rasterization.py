@@ -62,8 +62,8 @@ def _odd_lines(seed: int, n: int) -> list:
 
 
 DDA_CASES = [
-    pytest.param(0, 0, 5, 2, marks=public, id="first octant"),
-    pytest.param(2, 1, 9, 4, marks=public, id="gentle slope"),
+    public(0, 0, 5, 2, id="first octant"),
+    public(2, 1, 9, 4, id="gentle slope"),
     pytest.param(5, 2, 0, 0, id="backwards"),
     pytest.param(1, 1, 4, 8, id="steep"),
     pytest.param(3, 9, 6, 2, id="steep down"),
@@ -84,8 +84,8 @@ def test_line_dda(submission, x0, y0, x1, y1):
 
 
 MIDPOINT_CASES = [
-    pytest.param(0, 0, 5, 2, marks=public, id="first octant"),
-    pytest.param(0, 0, 4, 2, marks=public, id="ties"),
+    public(0, 0, 5, 2, id="first octant"),
+    public(0, 0, 4, 2, id="ties"),
     pytest.param(4, 2, 0, 0, id="ties backwards"),
     pytest.param(0, 0, 2, 4, id="steep ties"),
     pytest.param(2, 4, 0, 0, id="steep ties backwards"),
@@ -115,8 +115,8 @@ def test_line_midpoint(submission, x0, y0, x1, y1):
 @pytest.mark.parametrize(
     "cx, cy, r",
     [
-        pytest.param(0, 0, 1, marks=public, id="radius 1"),
-        pytest.param(10, 10, 5, marks=public, id="radius 5"),
+        public(0, 0, 1, id="radius 1"),
+        public(10, 10, 5, id="radius 5"),
         pytest.param(3, -2, 0, id="radius 0"),
         pytest.param(0, 0, 2, id="radius 2"),
         pytest.param(20, 15, 13, id="radius 13"),
@@ -148,8 +148,8 @@ WINDOW = (-1.0, -1.0, 1.0, 1.0)
 @pytest.mark.parametrize(
     "segment, window",
     [
-        pytest.param((-5.0, 0.0, 5.0, 0.0), WINDOW, marks=public, id="through"),
-        pytest.param((0.0, 2.0, 3.0, 2.0), WINDOW, marks=public, id="miss"),
+        public((-5.0, 0.0, 5.0, 0.0), WINDOW, id="through"),
+        public((0.0, 2.0, 3.0, 2.0), WINDOW, id="miss"),
         pytest.param((-0.5, -0.5, 0.5, 0.25), WINDOW, id="inside"),
         pytest.param((0.0, 0.0, 10.0, 3.0), (2.0, 0.0, 10.0, 10.0), id="lecture example"),
         pytest.param((3.0, 4.0, -2.0, -1.0), (0.0, 0.0, 2.0, 3.0), id="backwards, two sides"),
@@ -202,14 +202,13 @@ COMB = np.array(
 @pytest.mark.parametrize(
     "vertices, width, height",
     [
-        pytest.param(
+        public(
             np.array([[1.2, 1.3], [4.4, 1.5], [4.3, 3.6], [1.1, 3.4]]),
             6,
             5,
-            marks=public,
             id="quad",
         ),
-        pytest.param(COMB, 11, 10, marks=public, id="comb, vertices on scan lines"),
+        public(COMB, 11, 10, id="comb, vertices on scan lines"),
         pytest.param(COMB[::-1].copy(), 11, 10, id="comb reversed"),
         pytest.param(PENTAGRAM, 21, 20, id="pentagram (odd parity)"),
         pytest.param(HEPTAGRAM, 24, 22, id="heptagram (odd parity)"),
@@ -248,13 +247,12 @@ def assert_covered(got, expected):
 @pytest.mark.parametrize(
     "a, b, c, width, height",
     [
-        pytest.param(
+        public(
             np.array([0.1, 0.2]),
             np.array([4.3, 0.1]),
             np.array([0.2, 4.4]),
             5,
             5,
-            marks=public,
             id="corner",
         ),
         pytest.param(

@@ -7,6 +7,7 @@ import pytest
 import tests.grader.toy_reference as ref
 from grader.check import NamespaceSubmission, check
 from grader.errors import SubmissionError
+from grader.submission import Recorder
 from tests.grader.helpers import SUITES
 
 ROOT = SUITES.parents[2]
@@ -76,22 +77,26 @@ def test_display_prints_outside_ipython(monkeypatch, capsys):
     assert "double: 1 of 1 point, 2 of 2 cases" in capsys.readouterr().out
 
 
+def _functions(namespace):
+    return Recorder(NamespaceSubmission(namespace)).functions
+
+
 def test_namespace_submission_passes_values_through_the_wire():
     seen = []
-    sub = NamespaceSubmission({"f": lambda x: seen.append(x) or [np.float64(1.0), (2,)]})
+    sub = _functions({"f": lambda x: seen.append(x) or [np.float64(1.0), (2,)]})
     assert sub.f(np.arange(3)) == [1.0, (2,)]
     assert type(seen[0]) is np.ndarray and seen[0] is not None
 
 
 def test_namespace_submission_rejects_unsupported_answers():
-    sub = NamespaceSubmission({"f": lambda: np.eye(2).view(np.matrix)})
+    sub = _functions({"f": lambda: np.eye(2).view(np.matrix)})
     with pytest.raises(SubmissionError, match="returned numpy.matrix") as info:
         sub.f()
     assert info.value.kind == "unsupported"
 
 
 def test_namespace_submission_reports_raised_errors_by_type():
-    sub = NamespaceSubmission({"f": lambda: 1 / 0, "g": 3})
+    sub = _functions({"f": lambda: 1 / 0, "g": 3})
     with pytest.raises(SubmissionError) as info:
         sub.f()
     assert (info.value.kind, info.value.exc_type) == ("raised", "ZeroDivisionError")
@@ -101,8 +106,9 @@ def test_namespace_submission_reports_raised_errors_by_type():
 
 def test_private_names_are_not_calls():
     with pytest.raises(AttributeError):
-        NamespaceSubmission({})._anything  # noqa: B018
+        _functions({})._anything  # noqa: B018
     assert "in-process" in repr(NamespaceSubmission({}))
+    assert "in-process" in repr(_functions({}))
 
 
 def test_module_exports_check_from_the_package():

@@ -49,17 +49,12 @@ class Recording(NamespaceSubmission):
     def __init__(self, namespace):
         super().__init__(namespace)
         self.seen: dict[str, list[str]] = defaultdict(list)
-        self._case = ""
 
-    def _begin(self, question, case):
-        super()._begin(question, case)
-        self._case = f"{question}/{case}"
-
-    def _call(self, name, args, kwargs):
+    def answer(self, call):
         digest = hashlib.sha256()
-        _digest([name, list(args), kwargs], digest)
-        self.seen[self._case].append(digest.hexdigest())
-        return super()._call(name, args, kwargs)
+        _digest([call.name, list(call.args), call.kwargs], digest)
+        self.seen[f"{call.question}/{call.case}"].append(digest.hexdigest())
+        return super().answer(call)
 
 
 def _inputs(notebook: str, monkeypatch, secret: str | None):
@@ -174,12 +169,12 @@ def test_no_public_case_shows_what_a_learner_saw_in_a_hidden_one(tmp_path):
 class Warner(NamespaceSubmission):
     """A submission whose calls leave warnings worded by the learner's arguments."""
 
-    def _call(self, name, args, kwargs):
-        self.warnings.append(f"cell 2, line 1 raised ValueError: called with {args}")
+    def answer(self, call):
+        self.warnings.append(f"cell 2, line 1 raised ValueError: called with {call.args}")
         self.warnings.append(
-            f"question {name}: {name} timed out after 2 s; its other cases were not run"
+            f"question {call.name}: {call.name} timed out after 2 s; its other cases were not run"
         )
-        return super()._call(name, args, kwargs)
+        return super().answer(call)
 
 
 def test_warnings_worded_after_hidden_cases_began_are_withheld():

@@ -28,7 +28,7 @@ pytestmark = [pytest.mark.slow]
 
 
 def _mode(name: str):
-    problem, _ = sandbox._probe(name)
+    problem, _ = sandbox.HOST.probe(name)
     return pytest.param(name, marks=pytest.mark.skipif(problem is not None, reason=str(problem)))
 
 

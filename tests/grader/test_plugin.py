@@ -116,17 +116,33 @@ def test_question_validates_its_arguments():
         question("f", 0)
 
 
-def test_public_makes_a_param_or_marks_a_function():
+def test_public_makes_a_param_with_the_registered_marker():
     param = public(1.0, 2.0, id="pair")
     assert param.values == (1.0, 2.0) and param.id == "pair"
     assert [m.name for m in param.marks] == ["grader_public"]
-    assert pytest.param(3.0, marks=public).marks[0].name == "grader_public"
+    assert public(len).values == (len,)  # a function is a case's value like any other
 
-    @public
-    def test_x():
-        pass
 
-    assert test_x.pytestmark[0].name == "grader_public"
+def test_question_is_the_registered_marker():
+    mark = question("double", points=1)
+    assert (mark.name, mark.args, mark.kwargs) == (
+        "grader_question",
+        (),
+        {"name": "double", "points": 1.0},
+    )
+
+
+def test_the_fixture_hands_tests_the_learners_functions_only(tmp_path):
+    result = _suite(
+        tmp_path,
+        "@question('f', 1)\ndef test_f(submission):\n"
+        "    assert submission.f() == 1\n"
+        '    assert repr(submission) == "<the learner\'s functions (in-process)>"\n'
+        "    with pytest.raises(AttributeError):\n        submission._anything\n"
+        "    submission.warnings()\n",
+    )
+    [case] = result.cases
+    assert case.message == "the notebook defines no function warnings"
 
 
 def test_suites_are_found_with_their_notebook_modules_and_questions():

@@ -13,10 +13,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from grader import sandbox
+from grader import isolation, sandbox
 from grader.errors import SubmissionError
 from grader.notebook import Cell
 from grader.sandbox import Limits, SandboxSubmission
+from grader.submission import Recorder
 
 BWRAP = sandbox.method() == "bubblewrap"
 needs_bwrap = pytest.mark.skipif(not BWRAP, reason="bubblewrap cannot run here")
@@ -29,11 +30,27 @@ def child(*sources, mode=None, **limits):
     limits.setdefault("timeout", 2.0)
     cells = [Cell(i + 1, textwrap.dedent(s)) for i, s in enumerate(sources)]
     sub = SandboxSubmission(cells, limits=Limits(**limits), sandbox=mode)
-    sub._begin("q", "case")
     try:
-        yield sub
+        yield Sandboxed(sub)
     finally:
         sub.close()
+
+
+class Sandboxed:
+    """A sandboxed submission as the plugin holds it: the learner's functions and the calls."""
+
+    def __init__(self, submission):
+        self.submission = submission
+        self.recorder = Recorder(submission)
+        self.recorder.begin("q", "case")
+
+    def __getattr__(self, name):
+        return getattr(self.recorder.functions, name)
+
+    warnings = property(lambda self: self.submission.warnings)
+    sandbox = property(lambda self: self.submission.sandbox)
+    walls = property(lambda self: self.submission.walls)
+    missing = property(lambda self: self.submission.missing)
 
 
 def _error(call, *args):
@@ -100,7 +117,9 @@ def test_a_cell_that_hangs_is_skipped_after_the_limit():
         assert sub.warnings == [
             "cell 1 did not finish within 1 s; it was skipped and the notebook re-run"
         ]
-    assert time.monotonic() - start < 5
+    # Its CPU-time limit stopped it, long before the wall-clock backstop (3 × 1 + 10 s); on a
+    # loaded machine the two children's start-up alone takes seconds of wall clock.
+    assert time.monotonic() - start < Limits(timeout=1.0).backstop
 
 
 def test_a_hanging_call_times_out_fails_its_question_fast_and_the_next_gets_a_fresh_child():
@@ -112,7 +131,7 @@ def test_a_hanging_call_times_out_fails_its_question_fast_and_the_next_gets_a_fr
         start = time.monotonic()
         again = _error(sub.f)
         assert again.message == "hang timed out after 1 s" and time.monotonic() - start < 0.1
-        sub._begin("other", "case")
+        sub.recorder.begin("other", "case")
         assert sub.f() == 3
         assert sub.warnings == [
             "question q: hang timed out after 1 s; its other cases were not run"
@@ -431,7 +450,7 @@ def test_no_process_of_the_child_survives_it(mode):
     """
     with child(code, mode=mode) as sub:
         assert sub.daemon() == 1
-        uid = sub._child.uid
+        uid = sub.submission.uid
         assert len(_uid_processes(uid)) >= 3
     deadline = time.monotonic() + 5
     while _uid_processes(uid) and time.monotonic() < deadline:
@@ -444,7 +463,7 @@ def test_no_process_of_the_child_survives_it(mode):
 def test_every_child_gets_a_uid_of_its_own(mode):
     with child("import os\ndef who():\n    return os.getuid()", mode=mode) as sub:
         first = sub.who()
-        sub._drop_child()
+        sub.submission.stop_child()
         second = sub.who()
     assert first != second and min(first, second) >= 1_000_000
 
@@ -474,20 +493,14 @@ def test_a_broken_bwrap_falls_back_with_a_warning_naming_its_walls(tmp_path, mon
     fake.chmod(0o755)
     monkeypatch.setenv("PATH", f"{tmp_path}:{os.environ['PATH']}")
     monkeypatch.delenv("GRADER_SANDBOX", raising=False)
-    sandbox.method.cache_clear()
-    sandbox._probe.cache_clear()
-    sandbox._warned.clear()
-    try:
-        assert sandbox.method() == "fallback"
-        assert sandbox.method() == "fallback"
-        err = capfd.readouterr().err
-        assert err.count("WARNING") == 1 and "Permission denied" in err
-        assert "fallback sandbox without namespaces, behind: " in err
-        for wall in ("uid", "no_new_privs", "seccomp", "rlimits"):
-            assert f" {wall}," in err or err.rstrip().endswith(wall)
-    finally:
-        sandbox.method.cache_clear()
-        sandbox._probe.cache_clear()
+    host = sandbox.Isolation()
+    assert host.method() == "fallback"
+    assert host.method() == "fallback"
+    err = capfd.readouterr().err
+    assert err.count("WARNING") == 1 and "Permission denied" in err
+    assert "fallback sandbox without namespaces, behind: " in err
+    for wall in ("uid", "no_new_privs", "seccomp", "rlimits"):
+        assert f" {wall}," in err or err.rstrip().endswith(wall)
 
 
 @pytest.mark.parametrize(
@@ -495,15 +508,12 @@ def test_a_broken_bwrap_falls_back_with_a_warning_naming_its_walls(tmp_path, mon
 )
 def test_grader_sandbox_env_forces_a_mode(monkeypatch, value, mode):
     monkeypatch.setenv("GRADER_SANDBOX", value)
-    sandbox.method.cache_clear()
-    try:
-        if mode == "fallback" and not ROOT:
-            with pytest.raises(sandbox.SandboxError, match="pass --sandbox none"):
-                sandbox.method()
-        else:
-            assert sandbox.method() == mode
-    finally:
-        sandbox.method.cache_clear()
+    host = sandbox.Isolation()
+    if mode == "fallback" and not ROOT:
+        with pytest.raises(sandbox.SandboxError, match="pass --sandbox none"):
+            host.method()
+    else:
+        assert host.method() == mode
 
 
 def test_an_unknown_sandbox_is_a_clear_error():
@@ -513,31 +523,23 @@ def test_an_unknown_sandbox_is_a_clear_error():
 
 def test_the_fallback_without_a_uid_change_asks_for_sandbox_none(monkeypatch):
     # What a laptop without bubblewrap sees: the grader is not root.
-    monkeypatch.setattr(sandbox.os, "geteuid", lambda: 1000)
-    sandbox._fallback_needs.cache_clear()
-    sandbox._probe.cache_clear()
-    sandbox.method.cache_clear()
-    try:
-        with pytest.raises(
-            sandbox.SandboxError, match="not root.*pass --sandbox none to run learner code"
-        ):
-            sandbox.method("fallback")
-    finally:
-        sandbox._fallback_needs.cache_clear()
-        sandbox._probe.cache_clear()
-        sandbox.method.cache_clear()
+    monkeypatch.setattr(os, "geteuid", lambda: 1000)
+    with pytest.raises(
+        sandbox.SandboxError, match="not root.*pass --sandbox none to run learner code"
+    ):
+        sandbox.Isolation().method("fallback")
 
 
 UNPRIVILEGED = """
 import os, sys
 from grader.sandbox import SandboxSubmission, Limits, method
 from grader.notebook import Cell
+from grader.submission import Recorder
 SOURCE = ("import numpy as np, os\\ndef f():\\n"
           "    return [float(np.eye(2).sum()), os.path.exists(%r)]")
 cells = [Cell(1, SOURCE)]
 sub = SandboxSubmission(cells, limits=Limits(timeout=10))
-sub._begin("q", "c")
-print(os.getuid(), method(), sub.f())
+print(os.getuid(), method(), Recorder(sub).functions.f())
 sub.close()
 """
 
@@ -610,11 +612,11 @@ def test_what_a_call_prints_is_kept_capped_for_the_feedback():
     code = "def f(n):\n    print('x' * n)\n    return 1\ndef g():\n    return 2"
     with child(code) as sub:
         sub.f(10)
-        assert sub._calls[-1].output == "x" * 10 + "\n"
+        assert sub.recorder.calls[-1].output == "x" * 10 + "\n"
         sub.f(5000)
-        assert sub._calls[-1].output == "x" * 2000 + "\n… (3001 more characters)"
+        assert sub.recorder.calls[-1].output == "x" * 2000 + "\n… (3001 more characters)"
         sub.g()
-        assert sub._calls[-1].output is None
+        assert sub.recorder.calls[-1].output is None
 
 
 def test_ci_runs_the_grader_behind_bubblewrap():
@@ -848,23 +850,12 @@ def test_grade_without_a_possible_uid_change_stops_with_exit_2(tmp_path, monkeyp
 
     write(tmp_path / "subs" / "alice" / "90_toy.ipynb", TOY_CORRECT)
     monkeypatch.setenv("GRADER_SUITES", str(SUITES))
-    monkeypatch.setattr(sandbox.os, "geteuid", lambda: 1000)
-    for cached in (sandbox._fallback_needs, sandbox._probe, sandbox.method):
-        cached.cache_clear()
-    try:
-        code = cli.main(
-            [
-                "grade",
-                str(tmp_path / "subs"),
-                "--out",
-                str(tmp_path / "out"),
-                "--sandbox",
-                "fallback",
-            ]
-        )
-    finally:
-        for cached in (sandbox._fallback_needs, sandbox._probe, sandbox.method):
-            cached.cache_clear()
+    monkeypatch.setattr(os, "geteuid", lambda: 1000)
+    # A host seen afresh: this process's own has probed the real one already.
+    monkeypatch.setattr(isolation, "HOST", isolation.Isolation())
+    code = cli.main(
+        ["grade", str(tmp_path / "subs"), "--out", str(tmp_path / "out"), "--sandbox", "fallback"]
+    )
     assert code == 2
     err = capsys.readouterr().err
     assert "grader grade: error: the fallback cannot run: the grader is not root" in err

@@ -1,0 +1,256 @@
+"""The ``submission`` fixture over a sandboxed child: calls, restarts and the notebook's budget.
+
+:class:`SandboxSubmission` answers each call of a test (see
+:mod:`grader.submission`) by a request to a child (:mod:`grader.channel`)
+behind the walls of :mod:`grader.isolation`, and decides what a failure costs:
+a call that times out fails the rest of its question's cases at once and the
+next question gets a fresh child; a cell that hangs or kills the child is
+skipped from then on; past the notebook's budget every call fails at once.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Sequence
+from typing import Any
+
+from grader import isolation, wire
+from grader.channel import ChildProcess, Dead, Deadline, Garbled, OutOfBudget, Timeout, TooLarge
+from grader.errors import SubmissionError
+from grader.isolation import ALIASES, MODES, Limits, SandboxError
+from grader.notebook import Cell
+from grader.submission import Call, Submission
+
+
+def _cell_warning(number: int, error: dict[str, Any]) -> str:
+    line = error.get("line")
+    where = f"cell {number}" + (f", line {line}" if isinstance(line, int) else "")
+    message = str(error.get("message", ""))[:300]
+    if error.get("exc_type") == "SystemExit":
+        return f"{where}: called exit ({message}); the cells after it were still run"
+    return f"{where} raised {message}"
+
+
+class SandboxSubmission(Submission):
+    """The ``submission`` fixture over a sandboxed child running the notebook's cells.
+
+    The child starts at the first call; a call that times out kills it, fails
+    the rest of that question's cases at once, and the next question gets a
+    fresh child (cells re-run). A cell that hangs or kills the child is
+    skipped from then on, with a warning. ``deadline`` (a ``time.monotonic()``
+    time) ends the notebook's whole budget: past it, every call fails at once.
+    """
+
+    def __init__(
+        self,
+        cells: Sequence[Cell],
+        *,
+        limits: Limits | None = None,
+        hide: Sequence[str] = (),
+        sandbox: str | None = None,
+        prestart: bool = True,
+        deadline: float | None = None,
+    ) -> None:
+        super().__init__()
+        limits = limits if limits is not None else Limits()
+        self._end = float("inf") if deadline is None else deadline
+        self._budget_text: str | None = None
+        self.sandbox = ALIASES.get(sandbox, sandbox) if sandbox else isolation.method()
+        if self.sandbox not in MODES:
+            raise ValueError(f"sandbox must be one of {', '.join(MODES)}; got {self.sandbox!r}")
+        self._keep_read = self.sandbox == "fallback" and isolation.HOST.fallback_needs()[1]
+        # What the first child reports; until then, what a probe child here got.
+        self.walls: tuple[str, ...] = ()
+        self.missing: dict[str, str] = {}
+        self._cells = list(cells)
+        self._limits = limits
+        self._hide = list(hide)
+        self._child: ChildProcess | None = None
+        self._skip: set[int] = set()
+        self._warned: set[int] = set()
+        self._timed_out: tuple[str | None, str] | None = None
+        self._starts = 0
+        self.sandbox_error: str | None = None
+        # Started now so that its interpreter and numpy load while pytest collects.
+        self._spare: ChildProcess | None = self._new_child() if prestart else None
+
+    def _new_child(self) -> ChildProcess:
+        return ChildProcess(
+            self.sandbox, hide=self._hide, limits=self._limits, keep_read=self._keep_read
+        )
+
+    # -- child lifecycle ---------------------------------------------------
+
+    def _start(self) -> ChildProcess:
+        while True:
+            self._starts += 1
+            if self._starts > len(self._cells) + 50:
+                raise SubmissionError("crashed", "the notebook's process kept dying; gave up")
+            child, self._spare = self._spare, None
+            if child is None:
+                child = self._new_child()
+            try:
+                wait = max(60.0, self._limits.timeout)
+                child.ready(Deadline(wait, wait, end=self._end))
+            except OutOfBudget:
+                child.kill()
+                raise SubmissionError("timeout", self._out_of_budget()) from None
+            except (Dead, Timeout, Garbled, TooLarge):
+                text = child.stderr_text() or child.exit_description()
+                child.kill()
+                raise SandboxError(f"the sandbox could not start: {text}") from None
+            if not self.walls:
+                self.walls, self.missing = tuple(child.walls), dict(child.missing)
+            if self._run_cells(child):
+                return child
+
+    def _run_cells(self, child: ChildProcess) -> bool:
+        """Run the cells in ``child``; False when one killed it (it is skipped next time)."""
+        timeout = self._limits.timeout
+        for cell in self._cells:
+            if cell.number in self._skip:
+                continue
+            try:
+                reply = child.request(
+                    {"op": "cell", "number": cell.number, "source": cell.source},
+                    self._deadline(child),
+                )
+            except OutOfBudget:
+                child.kill()
+                raise SubmissionError("timeout", self._out_of_budget()) from None
+            except Timeout as exc:
+                child.kill()
+                limit = (
+                    f"{self._limits.backstop:g} s of waiting" if exc.waited else f"{timeout:g} s"
+                )
+                self._skip_cell(cell, f"did not finish within {limit}")
+                return False
+            except (Dead, Garbled, TooLarge) as exc:
+                how = (
+                    child.exit_description() if isinstance(exc, Dead) else "broke the grader's pipe"
+                )
+                child.kill()
+                self._skip_cell(cell, f"ended the notebook's process (it {how})")
+                return False
+            error = reply.get("error")
+            if isinstance(error, dict) and cell.number not in self._warned:
+                self._warned.add(cell.number)
+                self.warnings.append(_cell_warning(cell.number, error))
+        return True
+
+    def _skip_cell(self, cell: Cell, why: str) -> None:
+        self._skip.add(cell.number)
+        self._warned.add(cell.number)
+        self.warnings.append(f"cell {cell.number} {why}; it was skipped and the notebook re-run")
+
+    # -- calls -------------------------------------------------------------
+
+    def _deadline(self, child: ChildProcess) -> Deadline:
+        deadline = child.deadline()
+        deadline.end = self._end
+        return deadline
+
+    def _out_of_budget(self) -> str:
+        """The message of every call once the notebook's budget is spent (warned once)."""
+        if self._budget_text is None:
+            self._budget_text = (
+                "the notebook used up its time budget; this and all later cases were not run"
+            )
+            self.warnings.append(self._budget_text)
+        return self._budget_text
+
+    def answer(self, call: Call) -> Any:
+        name, args, kwargs = call.name, call.args, call.kwargs
+        if self._budget_text is not None or time.monotonic() >= self._end:
+            self._drop_child()
+            raise SubmissionError("timeout", self._out_of_budget())
+        if self._timed_out is not None and self._timed_out[0] == call.question:
+            raise SubmissionError("timeout", self._timed_out[1])
+        try:
+            message = {
+                "op": "call",
+                "name": name,
+                "args": wire.encode(list(args)),
+                "kwargs": wire.encode(dict(kwargs)),
+            }
+        except wire.UnsupportedValue as exc:
+            raise TypeError(
+                f"the suite passed {exc} to {name}; only plain data can be sent"
+            ) from None
+        if self.sandbox_error:
+            raise SubmissionError("crashed", self.sandbox_error)
+        if self._child is None or not self._child.alive():
+            self._drop_child()
+            try:
+                self._child = self._start()
+            except SandboxError as exc:
+                self.sandbox_error = str(exc)
+                raise SubmissionError("crashed", self.sandbox_error) from None
+        child = self._child
+        timeout = self._limits.timeout
+        try:
+            reply = child.request(message, self._deadline(child))
+        except OutOfBudget:
+            self._drop_child()
+            raise SubmissionError("timeout", self._out_of_budget()) from None
+        except Timeout as exc:
+            self._drop_child()
+            text = (
+                f"{name} timed out after {self._limits.backstop:g} s of waiting (not computing)"
+                if exc.waited
+                else f"{name} timed out after {timeout:g} s"
+            )
+            self._timed_out = (call.question, text)
+            self.warnings.append(f"question {call.question}: {text}; its other cases were not run")
+            raise SubmissionError("timeout", text) from None
+        except TooLarge:
+            self._drop_child()
+            raise SubmissionError(
+                "unsupported",
+                f"{name} returned an answer over {self._limits.max_reply >> 20} MiB",
+            ) from None
+        except (Dead, Garbled) as exc:
+            how = child.exit_description() if isinstance(exc, Dead) else "broke the grader's pipe"
+            self._drop_child()
+            raise SubmissionError(
+                "crashed", f"the notebook's process died while running {name} (it {how})"
+            ) from None
+        printed = reply.pop("output", None)
+        if isinstance(printed, str):
+            call.output = printed[:4000]
+        if len(reply) != 1:
+            self._drop_child()
+            raise SubmissionError(
+                "crashed", f"the notebook's process sent a malformed reply to {name}"
+            )
+        if "error" in reply:
+            raise SubmissionError.from_dict(reply["error"])
+        if "ok" not in reply:
+            self._drop_child()
+            raise SubmissionError(
+                "crashed", f"the notebook's process sent a malformed reply to {name}"
+            )
+        try:
+            return wire.decode(reply["ok"])
+        except (wire.WireError, RecursionError, ValueError, TypeError) as exc:
+            raise SubmissionError("unsupported", f"{name} returned malformed data: {exc}") from None
+
+    @property
+    def uid(self) -> int | None:
+        """The uid the current child runs as (None: no child, or none of its own)."""
+        return self._child.uid if self._child is not None else None
+
+    def stop_child(self) -> None:
+        """Kill the current child; the next call starts a fresh one (cells re-run)."""
+        self._drop_child()
+
+    def _drop_child(self) -> None:
+        if self._child is not None:
+            self._child.kill()
+            self._child = None
+
+    def close(self) -> None:
+        self._drop_child()
+        if self._spare is not None:
+            self._spare.kill()
+            self._spare = None
