@@ -102,7 +102,7 @@ def test_every_dependency_of_the_course_is_in_the_lock():
         Requirement(spec).name.lower().replace("_", "-")
         for spec in wanted
         if Requirement(spec).marker is None or Requirement(spec).marker.evaluate()
-    }
+    } - {project["name"]}  # an extra that pulls in others names the course itself
     pins = (ROOT / "constraints.txt").read_text().splitlines()
     locked = {pin.split("==")[0].lower().replace("_", "-") for pin in pins if "==" in pin}
     assert names - locked == set(), "not in constraints.txt: run `make lock`"
