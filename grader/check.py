@@ -85,6 +85,16 @@ class CheckResult(QuestionResult):
 
     _shown_in: int | None = None
 
+    def _repr_html_(self) -> str:
+        from grader.report.html import question_table
+
+        return question_table(self)
+
+    def __str__(self) -> str:
+        from grader.report.text import question_text
+
+        return question_text(self)
+
     def _ipython_display_(self) -> None:
         from IPython import get_ipython
         from IPython.display import HTML, display

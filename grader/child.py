@@ -10,7 +10,7 @@ the protocol nor write into it, sets its rlimits, imports numpy, says
   notebook's namespace and answers ``{"done": n, "error": null | {...}}``;
 - ``{"op": "call", "name": "f", "args": [...], "kwargs": {...}}`` answers
   ``{"ok": value}`` or ``{"error": {"kind", "exc_type", "message"}}``, with
-  ``"output"``: the first 2000 characters the call printed, if it printed;
+  ``"output"``: the first ``printed`` characters the call printed (the config's), if it did;
 - end of input ends the child.
 
 Every reply echoes the request's ``"id"``, so that the parent can drop a stale
@@ -73,9 +73,8 @@ class _Capped(io.TextIOBase):
     """Learner output: the first ``limit`` characters of each request are kept, the rest
     only counted, so that a flood costs the learner's time and nothing else."""
 
-    limit = 2000
-
-    def __init__(self):
+    def __init__(self, limit):
+        self.limit = limit
         self.parts = []
         self.kept = 0
         self.dropped = 0
@@ -295,7 +294,7 @@ def main(argv):
         os.dup2(null, fd)
     os.close(null)
     sys.stdin = io.StringIO("")
-    output = _Capped()
+    output = _Capped(config["printed"])
     sys.stdout = sys.stderr = output
     _set_limits(config.get("limits", {}))
     here = os.path.dirname(os.path.abspath(__file__))

@@ -6,7 +6,8 @@ import argparse
 import math
 import sys
 
-from grader.report.html import HIDDEN_CASES
+from grader.grade import HIDDEN_CASES
+from grader.isolation import DEFAULT_TIMEOUT
 
 
 def _grade(args: argparse.Namespace) -> int:
@@ -130,9 +131,9 @@ def build_parser() -> argparse.ArgumentParser:
     grade.add_argument(
         "--timeout",
         type=float,
-        default=10.0,
+        default=DEFAULT_TIMEOUT,
         metavar="S",
-        help="seconds one notebook cell or one call may take (default 10)",
+        help=f"seconds one notebook cell or one call may take (default {DEFAULT_TIMEOUT:g})",
     )
     grade.add_argument(
         "--hidden-cases",
@@ -214,7 +215,11 @@ def build_parser() -> argparse.ArgumentParser:
     )
     check.add_argument("notebook", metavar="NOTEBOOK", help="a .ipynb file")
     check.add_argument(
-        "--timeout", type=float, default=10.0, metavar="S", help="per call (default 10)"
+        "--timeout",
+        type=float,
+        default=DEFAULT_TIMEOUT,
+        metavar="S",
+        help=f"per call (default {DEFAULT_TIMEOUT:g})",
     )
     check.add_argument(
         "--secret-file",
@@ -261,7 +266,9 @@ def build_parser() -> argparse.ArgumentParser:
     gradescope.add_argument(
         "--out", default="autograder.zip", metavar="ZIP", help="default autograder.zip"
     )
-    gradescope.add_argument("--timeout", type=float, default=10.0, metavar="S", help="per call")
+    gradescope.add_argument(
+        "--timeout", type=float, default=DEFAULT_TIMEOUT, metavar="S", help="per call"
+    )
     gradescope.add_argument(
         "--notebook",
         default=None,

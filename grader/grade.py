@@ -38,6 +38,7 @@ from typing import TYPE_CHECKING, Any
 from grader import intake
 from grader import notebook as nb
 from grader.intake import InputError, safe_name
+from grader.isolation import DEFAULT_TIMEOUT
 from grader.results import SubmissionResult
 from grader.sandbox import Limits, SandboxError, SandboxSubmission, method
 from grader.submission import DeadSubmission
@@ -46,9 +47,11 @@ from grader.suites import find_suites, suite_for
 if TYPE_CHECKING:
     from grader.plugin import SuiteRun
 
+# How the HTML feedback shows hidden cases: in full, or as pass or fail only.
+HIDDEN_CASES = ("show", "summary")
+
 __all__ = ["InputError", "Job", "Settings", "grade_all", "grade_one", "main", "plan", "safe_name"]
 
-DEFAULT_TIMEOUT = 10.0
 DEFAULT_BUDGET = 120.0
 # After its budget a notebook's calls fail at once; judging those failures takes
 # moments, so a worker that is still busy this long after is stuck in the grader.
@@ -306,16 +309,16 @@ def _grade(job: Job, settings: Settings, deadline: float) -> tuple[str | None, _
 
     if job.error is not None:
         return job.notebook, _dead(job.notebook, job.error, settings)
-    known = list(find_suites(settings.suites_dir))
+    suites = find_suites(settings.suites_dir)
     try:
-        loaded = nb.load(job.path, known)
+        loaded = nb.load(job.path, list(suites))
     except nb.NotebookError as exc:
         return job.notebook, _dead(job.notebook, str(exc), settings)
     notebook = job.notebook or loaded.notebook
     if notebook is None:
         return None, _Graded(error=f"{Path(job.path).name}: no question suite for it")
     try:
-        suite = suite_for(notebook, settings.suites_dir)
+        suite = suite_for(notebook, suites=suites)
     except KeyError as exc:
         suite, missing = None, str(exc.args[0])
     submission = SandboxSubmission(
@@ -482,7 +485,7 @@ def grade_all(
     outlives its budget (plus :data:`KILL_GRACE`) can be stopped by killing its
     worker; its row says so and a fresh worker takes the next job.
     ``on_result(index, result)`` is called as each job finishes.
-    (``**options`` are :class:`Settings` fields, for callers that predate it.)
+    Without ``settings``, ``**options`` are the :class:`Settings` fields.
     """
     import multiprocessing
     from multiprocessing.connection import wait
@@ -760,8 +763,6 @@ def main(
         raise ValueError(f"timeout must be > 0; got {timeout}")
     if not budget > 0:
         raise ValueError(f"budget must be > 0; got {budget}")
-    from grader.report.html import HIDDEN_CASES
-
     if hidden not in HIDDEN_CASES:
         raise ValueError(f"hidden must be one of {', '.join(HIDDEN_CASES)}; got {hidden!r}")
     out = Path(out)

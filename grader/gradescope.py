@@ -42,6 +42,8 @@ from collections.abc import Sequence
 from dataclasses import replace
 from pathlib import Path
 
+from grader.isolation import DEFAULT_TIMEOUT
+
 DISTRIBUTION = "graphics-course"
 PACKAGES = ("graphics", "grader")
 # A fixed date keeps the zip's (and the wheel's) bytes independent of when it was made.
@@ -199,7 +201,7 @@ def _known_notebooks() -> list[str]:
 def main(
     out: str | os.PathLike[str],
     *,
-    timeout: float = 10.0,
+    timeout: float = DEFAULT_TIMEOUT,
     notebook: str | None = None,
     secret_file: str | os.PathLike[str] | None = None,
 ) -> Path:
@@ -323,7 +325,7 @@ def choose(
 def run_autograder(
     root: str | os.PathLike[str] = "/autograder",
     *,
-    timeout: float = 10.0,
+    timeout: float = DEFAULT_TIMEOUT,
     notebook: str | None = None,
 ) -> int:
     """Grade ``ROOT/submission`` into ``ROOT/results/results.json`` (what run_autograder does).
@@ -374,7 +376,7 @@ def run_autograder(
 def _main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m grader.gradescope")
     parser.add_argument("root", nargs="?", default="/autograder")
-    parser.add_argument("--timeout", type=float, default=10.0)
+    parser.add_argument("--timeout", type=float, default=DEFAULT_TIMEOUT)
     parser.add_argument("--notebook", default=None)
     parser.add_argument("--probe", action="store_true", help="print which wall works here")
     args = parser.parse_args(argv)

@@ -27,7 +27,7 @@ from typing import Any
 
 MODES = ("bubblewrap", "fallback", "none")
 CHOICES = ("auto", *MODES)
-# Older names of the modes, still accepted in $GRADER_SANDBOX.
+# Other names $GRADER_SANDBOX accepts for a mode.
 ALIASES = {"subprocess": "fallback"}
 INSIDE_RUNTIME = "/opt/grader-child"
 INSIDE_HOME = "/home/learner"
@@ -41,6 +41,10 @@ CHILD_ENV = {
     "MKL_NUM_THREADS": "1",
     "MPLBACKEND": "Agg",
 }
+
+
+# The limit of one cell or one call, in CPU seconds: the default of every command.
+DEFAULT_TIMEOUT = 10.0
 
 
 @dataclass(frozen=True)
@@ -57,10 +61,10 @@ class Limits:
     memfd and tmpfs included (default ``memory``), and ``cgroups`` says
     whether to use cgroups at all where the host has them. ``tmpfs`` bounds
     the working directory and ``/tmp`` under bubblewrap, ``max_reply`` one
-    answer on the pipe.
+    answer on the pipe, ``printed`` the characters a call's printed text keeps.
     """
 
-    timeout: float = 10.0
+    timeout: float = DEFAULT_TIMEOUT
     cpu: int = 120
     memory: int = 1 << 30
     fsize: int = 16 << 20
@@ -71,6 +75,7 @@ class Limits:
     wall: float | None = None
     cgroup_memory: int | None = None
     cgroups: bool = True
+    printed: int = 2000
 
     def rlimits(self) -> dict[str, int]:
         return {
@@ -477,7 +482,11 @@ def command(
     uid: int | None = None
     walls: list[str] = []
     missing: dict[str, str] = {}
-    config: dict[str, Any] = {"paths": site_paths(), "limits": limits.rlimits()}
+    config: dict[str, Any] = {
+        "paths": site_paths(),
+        "limits": limits.rlimits(),
+        "printed": limits.printed,
+    }
     pass_fds: list[int] = []
     closing: list[Any] = []
     root = os.geteuid() == 0
@@ -621,8 +630,8 @@ class Isolation:
         """The mode to grade in: ``"bubblewrap"``, ``"fallback"`` or ``"none"``.
 
         ``choice`` (or ``$GRADER_SANDBOX``) is ``"auto"`` (the default: bubblewrap
-        where it works, else the fallback), a mode, or ``"subprocess"`` (the
-        fallback's old name). Every mode but bubblewrap prints a warning on
+        where it works, else the fallback), a mode, or ``"subprocess"`` (another
+        name of the fallback). Every mode but bubblewrap prints a warning on
         stderr saying which walls the learner's code gets.
 
         Raises

@@ -25,8 +25,8 @@ from typing import Any
 
 import pytest
 
-from grader import render
 from grader.errors import SubmissionError
+from grader.report import answers
 from grader.results import CaseResult, QuestionResult, SubmissionResult
 from grader.submission import Call, Recorder, Submission
 from grader.suites import Suite, suite_for
@@ -83,9 +83,9 @@ def describe_failure(exc: BaseException) -> tuple[str, str | None, str | None, A
         return exc.message, None, None, None
     if isinstance(exc, AssertionError) and hasattr(exc, "expected") and hasattr(exc, "got"):
         expected, got = exc.expected, exc.got
-        pictures = render.images(expected, got) if getattr(exc, "is_image", False) else None
+        pictures = answers.images(expected, got) if getattr(exc, "is_image", False) else None
         message = _first_line(str(exc)) or "the answer does not match the reference"
-        return message, render.short_repr(expected), render.short_repr(got), pictures
+        return message, answers.short_repr(expected), answers.short_repr(got), pictures
     if isinstance(exc, AssertionError):
         return _first_line(str(exc)) or "assertion failed", None, None, None
     if isinstance(exc, pytest.fail.Exception):
@@ -133,7 +133,7 @@ class SuiteRun:
 def _inputs(calls: list[Call]) -> str | None:
     if not calls:
         return None
-    text = "; ".join(render.call_repr(c.name, c.args, c.kwargs) for c in calls[:3])
+    text = "; ".join(answers.call_repr(c.name, c.args, c.kwargs) for c in calls[:3])
     return text + ("; …" if len(calls) > 3 else "")
 
 
@@ -242,9 +242,9 @@ class GraderPlugin:
         elif call.when == "call":
             value = calls[-1].value if calls and calls[-1].returned else None
             pictures = None
-            if self.public_only and render.is_image(value) and min(value.shape[:2]) >= 8:
-                pictures = {"got": render.png_uri(value)}
-            got = None if value is None else render.short_repr(value)
+            if self.public_only and answers.is_image(value) and min(value.shape[:2]) >= 8:
+                pictures = {"got": answers.png_uri(value)}
+            got = None if value is None else answers.short_repr(value)
             self.outcomes[item.nodeid] = Outcome(
                 True, input=_inputs(calls), got=got, images=pictures
             )
@@ -308,7 +308,7 @@ _UNUSED_PLUGINS = (
 
 
 @functools.cache
-def _ini_file() -> str:
+def ini_file() -> str:
     """An empty pytest config of our own, so the project's addopts never apply to suites.
 
     It lives in a private directory made by :func:`tempfile.mkdtemp` (mode 0700,
@@ -385,7 +385,7 @@ def run_cases(
     args = [
         str(suite.path),
         "-c",
-        _ini_file(),
+        ini_file(),
         "--rootdir",
         str(suite.path.parent),
         "--disable-plugin-autoload",

@@ -217,7 +217,9 @@ class SandboxSubmission(Submission):
             ) from None
         printed = reply.pop("output", None)
         if isinstance(printed, str):
-            call.output = printed[:4000]
+            # The child keeps ``printed`` characters and says how many it dropped; a child
+            # whose learner code rewrote that is still held to it.
+            call.output = printed[: self._limits.printed + 100]
         if len(reply) != 1:
             self._drop_child()
             raise SubmissionError(

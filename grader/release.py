@@ -111,8 +111,8 @@ def release_notebook(node: Any, where: str) -> Any:
         else:
             cell.pop("outputs", None)
             cell.pop("execution_count", None)
-            if cell.cell_type == "markdown":
-                cell.pop("attachments", None) if not cell.get("attachments") else None
+            if cell.cell_type == "markdown" and not cell.get("attachments"):
+                cell.pop("attachments", None)
     return node
 
 

@@ -73,16 +73,6 @@ class QuestionResult:
             "cases": [case.to_dict(images=images) for case in self.cases],
         }
 
-    def _repr_html_(self) -> str:
-        from grader.report.html import question_table
-
-        return question_table(self)
-
-    def __str__(self) -> str:
-        from grader.report.text import question_text
-
-        return question_text(self)
-
 
 @dataclass
 class SubmissionResult:

@@ -48,6 +48,14 @@ machine because it needs no guess of "busy" and never runs a learner's
 function twice. A call that sleeps or blocks uses no CPU, so a wall-clock
 backstop (:attr:`Limits.wall`, by default ``3 × timeout + 10`` s) still ends
 it. Where no CPU time can be read (not Linux), the limit is the wall clock.
+
+**Where it lives.** One module per concern, their public names gathered here:
+:mod:`grader.isolation` (what the child needs of the host and must never see,
+the command line of each mode, and :class:`~grader.isolation.Isolation`, which
+probes each mode once and chooses one), :mod:`grader.channel` (the child's
+process and its pipes, read and written against deadlines) and
+:mod:`grader.proxy` (:class:`~grader.proxy.SandboxSubmission`, which answers a
+suite's calls through a child and decides what a failure costs).
 """
 
 from grader.channel import ChildProcess, Deadline

@@ -85,9 +85,18 @@ def find_suites(directory: str | os.PathLike[str] | None = None) -> dict[str, Su
     return dict(sorted(suites.items()))
 
 
-def suite_for(notebook: str, directory: str | os.PathLike[str] | None = None) -> Suite:
-    """The suite of one notebook; ``KeyError`` naming the known ones when there is none."""
-    suites = find_suites(directory)
+def suite_for(
+    notebook: str,
+    directory: str | os.PathLike[str] | None = None,
+    *,
+    suites: dict[str, Suite] | None = None,
+) -> Suite:
+    """The suite of one notebook; ``KeyError`` naming the known ones when there is none.
+
+    ``suites`` is what :func:`find_suites` found already (else it is called).
+    """
+    if suites is None:
+        suites = find_suites(directory)
     try:
         return suites[notebook]
     except KeyError:

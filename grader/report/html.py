@@ -77,8 +77,6 @@ def _pictures(case: CaseResult) -> str:
     return "<div>" + "".join(figures) + "</div>"
 
 
-HIDDEN_CASES = ("show", "summary")
-
 _WITHHELD = '<span class="grader-withheld">withheld (hidden case)</span>'
 
 
@@ -170,6 +168,8 @@ def page(name: str, results: Sequence[SubmissionResult], *, hidden: str = "show"
     ``hidden`` is ``"show"`` (every case in full) or ``"summary"`` (hidden cases
     as pass or fail only), as :func:`question_table` describes.
     """
+    from grader.grade import HIDDEN_CASES
+
     if hidden not in HIDDEN_CASES:
         raise ValueError(f"hidden must be one of {', '.join(HIDDEN_CASES)}; got {hidden!r}")
     total = sum(r.total for r in results)

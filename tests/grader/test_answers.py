@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 from matplotlib import image as mpimage
 
-from grader import render
+from grader.report import answers as render
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -71,7 +71,7 @@ def test_floats_within_the_display_tolerance_of_zero_read_as_zero():
 def test_making_pictures_neither_imports_pyplot_nor_opens_figures():
     code = (
         "import sys, numpy as np\n"
-        "from grader import render\n"
+        "from grader.report import answers as render\n"
         "render.images(np.zeros((300, 300, 3)), np.ones((300, 300, 3)))\n"
         "render.png_uri(np.eye(9, dtype=bool))\n"
         "assert 'matplotlib.pyplot' not in sys.modules, 'pyplot was imported'\n"

@@ -16,7 +16,7 @@ MODULES = sorted(m.name for m in pkgutil.walk_packages(grader.__path__, "grader.
 
 
 def test_discovery_finds_every_module_with_examples():
-    # The modules the hand-written list once missed, and a subpackage's module.
+    # Modules with examples at the top level, and one in a subpackage.
     assert {"grader.compare", "grader.hidden", "grader.report.text"} <= set(MODULES)
 
 

@@ -334,7 +334,7 @@ def test_the_suites_pytest_config_lives_in_a_private_folder_of_this_process():
 
     from grader import plugin
 
-    path = Path(plugin._ini_file())
+    path = Path(plugin.ini_file())
     folder = path.parent.stat()
     assert stat.S_IMODE(folder.st_mode) == 0o700 and folder.st_uid == os.getuid()
     assert path.parent != Path(tempfile.gettempdir())

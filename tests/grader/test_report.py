@@ -4,7 +4,7 @@ import re
 
 import numpy as np
 
-from grader import render
+from grader.report import answers as render
 from grader.report import csv as csv_report
 from grader.report import html as html_report
 from grader.report.text import number, submission_text

@@ -619,6 +619,12 @@ def test_what_a_call_prints_is_kept_capped_for_the_feedback():
         assert sub.recorder.calls[-1].output is None
 
 
+def test_the_printed_cap_is_the_limits_own():
+    with child("def f():\n    print('y' * 50)\n    return 1", printed=10) as sub:
+        sub.f()
+        assert sub.recorder.calls[-1].output == "y" * 10 + "\n… (41 more characters)"
+
+
 def test_ci_runs_the_grader_behind_bubblewrap():
     # .ci/run installs bubblewrap; without it the hostile battery would be skipped,
     # so on CI its absence is a failure, not a silent skip.

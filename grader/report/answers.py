@@ -1,4 +1,8 @@
-"""Short text and PNG renderings of answers, for feedback tables and reports."""
+"""How answers are shown: short text reprs and PNG pictures, for feedback tables and reports.
+
+The plugin makes them while judging (a case's ``expected`` and ``got``, and the
+pictures of an image-valued answer), so that a result holds plain text only.
+"""
 
 from __future__ import annotations
 
