@@ -286,7 +286,7 @@ def test_a_worker_stuck_in_the_grader_is_killed_and_the_batch_goes_on(tmp_path):
     (suites / "q92_stuck.py").write_text(
         "import time\nfrom grader.plugin import question\nNOTEBOOK = '92_stuck'\n"
         "@question('stuck', points=1)\ndef test_stuck(submission):\n"
-        "    submission.stuck()\n    time.sleep(600)\n"
+        "    time.sleep(600)\n    submission.stuck()\n"
     )
     write(tmp_path / "subs" / "a" / "92_stuck.ipynb", "def stuck():\n    return 1")
     write(tmp_path / "subs" / "b" / "92_stuck.ipynb", "def stuck():\n    return 1")
