@@ -28,6 +28,7 @@ def _grade(args: argparse.Namespace) -> int:
             name_from=args.name_from,
             roster=args.roster,
             lms=args.lms,
+            scheduler=args.scheduler,
         )
     except (InputError, SandboxError) as exc:
         print(f"grader grade: error: {exc}", file=sys.stderr)
@@ -196,6 +197,14 @@ def build_parser() -> argparse.ArgumentParser:
         "--lms",
         action="store_true",
         help="also write DIR/lms.csv: one row per learner (learner, id, total, max)",
+    )
+    grade.add_argument(
+        "--scheduler",
+        metavar="ADDRESS",
+        help=(
+            "grade on a Dask cluster (tcp://host:8786) instead of --jobs local workers; "
+            "each worker needs bubblewrap and the course installed"
+        ),
     )
     grade.add_argument(
         "--strict",

@@ -718,6 +718,7 @@ def main(
     name_from: str = "folder",
     roster: str | os.PathLike[str] | None = None,
     lms: bool = False,
+    scheduler: str | None = None,
 ) -> list[SubmissionResult]:
     """Grade notebooks and folders of notebooks into ``out``; returns the results.
 
@@ -750,6 +751,10 @@ def main(
         learners on it with no submission get a row of their own.
     lms : bool
         Also write ``lms.csv``: one row per learner (id, total, max) for an LMS.
+    scheduler : str, optional
+        The address of a Dask scheduler: the jobs run on its workers
+        (:mod:`grader.cluster`) instead of local worker processes; the files
+        written are the same.
 
     Raises
     ------
@@ -815,7 +820,12 @@ def main(
         reports = Reports(out, batch, hidden=hidden, suites_dir=suites_dir, ids=ids)
         reports.skipped = [s for archive in unpacked for s in archive.skipped]
         reports.write_csv()
-        grade_all(batch, settings, jobs_count=jobs, progress=progress, on_result=reports.add)
+        if scheduler is not None:
+            from grader.cluster import grade_on_cluster
+
+            grade_on_cluster(batch, settings, scheduler, on_result=reports.add, progress=progress)
+        else:
+            grade_all(batch, settings, jobs_count=jobs, progress=progress, on_result=reports.add)
         results = reports.finished()
         reports.write_class(batch)
         if lms:

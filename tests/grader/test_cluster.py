@@ -225,3 +225,39 @@ def test_the_fingerprint_follows_the_suites(tmp_path):
     (tmp_path / "q1.py").write_text("x = 22\n")
     assert cluster.course_fingerprint(str(tmp_path)) != before
     assert cluster.course_fingerprint() != before
+
+
+def test_grade_with_a_scheduler_writes_the_files_of_the_local_pool(client, klass, tmp_path):
+    import json
+    import re
+
+    from grader.grade import main
+
+    def comparable(path):
+        data = path.read_bytes()
+        if path.name == "class.json":
+            report = json.loads(data)
+            report.pop("seconds")
+            return json.dumps(report).encode()
+        if path.name == "class.html":
+            return re.sub(rb"<h2>Grading time</h2>.*?</table>", b"", data, flags=re.S)
+        return data
+
+    options = {"suites_dir": str(SUITES), "progress": False}
+    main([klass / "subs"], tmp_path / "local", jobs=1, **options)
+    main([klass / "subs"], tmp_path / "cluster", scheduler=client.scheduler.address, **options)
+    names = sorted(p.name for p in (tmp_path / "local").iterdir())
+    assert names == sorted(p.name for p in (tmp_path / "cluster").iterdir())
+    assert "grades.csv" in names and "class.html" in names
+    for name in names:
+        assert comparable(tmp_path / "local" / name) == comparable(tmp_path / "cluster" / name), (
+            name
+        )
+
+
+def test_the_command_line_offers_the_scheduler(capsys):
+    from grader.cli import main as cli
+
+    with pytest.raises(SystemExit):
+        cli(["grade", "--help"])
+    assert "--scheduler ADDRESS" in capsys.readouterr().out
