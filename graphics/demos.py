@@ -25,6 +25,8 @@ from IPython.display import display
 from ipywidgets import interactive
 from ipywidgets.widgets.interaction import show_inline_matplotlib_plots
 
+__all__ = ["attempt", "fixed_size_figures", "interact", "note", "wide_label"]
+
 _NOTE_STYLE = (
     "padding: 0.5em 0.8em; border-left: 4px solid {color}; background: {background};"
     " font-family: sans-serif;"

@@ -195,11 +195,10 @@ def test_singular_is_one_condition_number():
     transforms.normal_matrix(np.diag([1.0, 1.0, 1e-11, 1.0]))  # 1e11: invertible
 
 
-# graphics/demos.py belongs to the notebooks' side of the course and is pinned there.
 _MODULES = sorted(
     path.stem
     for path in (Path(__file__).parents[1] / "graphics").glob("*.py")
-    if path.stem not in ("__init__", "__main__", "demos")
+    if path.stem not in ("__init__", "__main__")
 )
 
 
