@@ -31,6 +31,21 @@ def _cell_warning(number: int, error: dict[str, Any]) -> str:
     return f"{where} raised {message}"
 
 
+def _message(call: Call) -> dict[str, Any]:
+    """The request that asks the child for ``call``; only plain data can be sent."""
+    try:
+        return {
+            "op": "call",
+            "name": call.name,
+            "args": wire.encode(list(call.args)),
+            "kwargs": wire.encode(dict(call.kwargs)),
+        }
+    except wire.UnsupportedValue as exc:
+        raise TypeError(
+            f"the suite passed {exc} to {call.name}; only plain data can be sent"
+        ) from None
+
+
 class SandboxSubmission(Submission):
     """The ``submission`` fixture over a sandboxed child running the notebook's cells.
 
@@ -160,23 +175,17 @@ class SandboxSubmission(Submission):
         return self._budget_text
 
     def answer(self, call: Call) -> Any:
-        name, args, kwargs = call.name, call.args, call.kwargs
         if self._budget_text is not None or time.monotonic() >= self._end:
             self._drop_child()
             raise SubmissionError("timeout", self._out_of_budget())
         if self._timed_out is not None and self._timed_out[0] == call.question:
             raise SubmissionError("timeout", self._timed_out[1])
-        try:
-            message = {
-                "op": "call",
-                "name": name,
-                "args": wire.encode(list(args)),
-                "kwargs": wire.encode(dict(kwargs)),
-            }
-        except wire.UnsupportedValue as exc:
-            raise TypeError(
-                f"the suite passed {exc} to {name}; only plain data can be sent"
-            ) from None
+        message = _message(call)
+        child = self._running_child()
+        return self._unpack(self._request(child, message, call), call)
+
+    def _running_child(self) -> ChildProcess:
+        """The child to ask: the one alive, else a fresh one with the cells run."""
         if self.sandbox_error:
             raise SubmissionError("crashed", self.sandbox_error)
         if self._child is None or not self._child.alive():
@@ -186,10 +195,13 @@ class SandboxSubmission(Submission):
             except SandboxError as exc:
                 self.sandbox_error = str(exc)
                 raise SubmissionError("crashed", self.sandbox_error) from None
-        child = self._child
-        timeout = self._limits.timeout
+        return self._child
+
+    def _request(self, child: ChildProcess, message: dict[str, Any], call: Call) -> dict[str, Any]:
+        """The child's reply to one call; a child that fails on the way costs what it costs."""
+        name = call.name
         try:
-            reply = child.request(message, self._deadline(child))
+            return child.request(message, self._deadline(child))
         except OutOfBudget:
             self._drop_child()
             raise SubmissionError("timeout", self._out_of_budget()) from None
@@ -198,7 +210,7 @@ class SandboxSubmission(Submission):
             text = (
                 f"{name} timed out after {self._limits.backstop:g} s of waiting (not computing)"
                 if exc.waited
-                else f"{name} timed out after {timeout:g} s"
+                else f"{name} timed out after {self._limits.timeout:g} s"
             )
             self._timed_out = (call.question, text)
             self.warnings.append(f"question {call.question}: {text}; its other cases were not run")
@@ -215,27 +227,27 @@ class SandboxSubmission(Submission):
             raise SubmissionError(
                 "crashed", f"the notebook's process died while running {name} (it {how})"
             ) from None
+
+    def _unpack(self, reply: dict[str, Any], call: Call) -> Any:
+        """The answer in ``reply``, decoded; what the call printed is noted on ``call``."""
         printed = reply.pop("output", None)
         if isinstance(printed, str):
             # The child keeps ``printed`` characters and says how many it dropped; a child
             # whose learner code rewrote that is still held to it.
             call.output = printed[: self._limits.printed + 100]
-        if len(reply) != 1:
+        if len(reply) != 1 or not ("error" in reply or "ok" in reply):
             self._drop_child()
             raise SubmissionError(
-                "crashed", f"the notebook's process sent a malformed reply to {name}"
+                "crashed", f"the notebook's process sent a malformed reply to {call.name}"
             )
         if "error" in reply:
             raise SubmissionError.from_dict(reply["error"])
-        if "ok" not in reply:
-            self._drop_child()
-            raise SubmissionError(
-                "crashed", f"the notebook's process sent a malformed reply to {name}"
-            )
         try:
             return wire.decode(reply["ok"])
         except (wire.WireError, RecursionError, ValueError, TypeError) as exc:
-            raise SubmissionError("unsupported", f"{name} returned malformed data: {exc}") from None
+            raise SubmissionError(
+                "unsupported", f"{call.name} returned malformed data: {exc}"
+            ) from None
 
     @property
     def uid(self) -> int | None:

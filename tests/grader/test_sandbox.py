@@ -782,8 +782,12 @@ def test_the_time_limit_counts_cpu_time_so_a_loaded_machine_changes_no_grade():
             pass
         return 'done'
     """
+    # Each loop in a session of its own: with the kernel's autogroup scheduling, CPU is
+    # shared between sessions first, and the child has a session of its own.
     load = [
-        subprocess.Popen([sys.executable, "-c", BUSY], stdout=subprocess.PIPE, text=True)
+        subprocess.Popen(
+            [sys.executable, "-c", BUSY], stdout=subprocess.PIPE, text=True, start_new_session=True
+        )
         for _ in range(8)
     ]
     try:
