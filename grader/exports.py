@@ -133,25 +133,22 @@ def unpack(archive: str | os.PathLike[str], into: str | os.PathLike[str]) -> Unp
     return unpacked
 
 
-class _RubyTolerantLoader:
-    """A YAML loader that reads Gradescope's Ruby-tagged values as plain data."""
+def _load_metadata(text: str) -> Any:
+    """Gradescope's YAML; Ruby-tagged values (``!ruby/object:BigDecimal``) read as plain data."""
+    import yaml
 
-    @staticmethod
-    def load(text: str) -> Any:
-        import yaml
+    class Loader(yaml.SafeLoader):
+        pass
 
-        class Loader(yaml.SafeLoader):
-            pass
+    def plain(loader: Any, suffix: str, node: Any) -> Any:
+        if isinstance(node, yaml.MappingNode):
+            return loader.construct_mapping(node, deep=True)
+        if isinstance(node, yaml.SequenceNode):
+            return loader.construct_sequence(node, deep=True)
+        return loader.construct_scalar(node)
 
-        def plain(loader: Any, suffix: str, node: Any) -> Any:
-            if isinstance(node, yaml.MappingNode):
-                return loader.construct_mapping(node, deep=True)
-            if isinstance(node, yaml.SequenceNode):
-                return loader.construct_sequence(node, deep=True)
-            return loader.construct_scalar(node)
-
-        Loader.add_multi_constructor("!", plain)
-        return yaml.load(text, Loader=Loader)  # noqa: S506  SafeLoader with plain tags only
+    Loader.add_multi_constructor("!", plain)
+    return yaml.load(text, Loader=Loader)  # noqa: S506  SafeLoader with plain tags only
 
 
 def _field(entry: Any, name: str) -> Any:
@@ -175,7 +172,7 @@ def gradescope_names(root: Path, name_from: str) -> dict[str, str]:
         name_from = "email"
     try:
         text = (root / METADATA).read_text(encoding="utf-8")
-        data = _RubyTolerantLoader.load(text)
+        data = _load_metadata(text)
     except Exception as exc:  # yaml raises many kinds; the file is the export's, not ours
         raise InputError(f"{root / METADATA}: cannot be read ({type(exc).__name__})") from None
     if not isinstance(data, dict):

@@ -183,10 +183,13 @@ def plan(
 
     jobs: list[Job] = []
     exact: dict[int, bool] = {}
-    seen_identity: dict[tuple[str, tuple[int, int]], Job] = {}
+    seen_identity: dict[tuple[str, tuple[int, int]], tuple[Job, str]] = {}
     # Notes for a job, by id(job), added to its warnings when the jobs are final.
     notes: dict[int, list[str]] = defaultdict(list)
     for f in sorted(found, key=lambda f: f.path):
+        given = f.path  # as listed; an accepted link is read (and graded) by its real path
+        if f.error is None:
+            f = replace(f, path=intake.readable_path(f))
         notebook, error, is_exact = _which(f, known)
         if error is None and not f.by_folder and f.learner in by_folder:
             error = (
@@ -209,20 +212,20 @@ def plan(
                 "none was graded"
             )
         if error is None and f.identity is not None:
-            first = seen_identity.get((f.learner, f.identity))
-            if first is not None:
-                if f.path != first.path:
-                    notes[id(first)].append(
-                        f"{f.path} is the same file as {first.path}; graded once"
-                    )
+            seen = seen_identity.get((f.learner, f.identity))
+            if seen is not None:
+                first, listed = seen
+                if given != listed:
+                    notes[id(first)].append(f"{given} is the same file as {listed}; graded once")
                 continue
         job = Job(f.path, f.learner, notebook, error)
         if error is None and f.identity is not None:
-            seen_identity[(f.learner, f.identity)] = job
+            seen_identity[(f.learner, f.identity)] = (job, given)
         exact[id(job)] = is_exact
         jobs.append(job)
 
-    jobs = _resolve_duplicates(jobs, exact, {f.path: f.mtime for f in found}, notes)
+    mtimes = {p: f.mtime for f in found for p in (f.path, os.path.realpath(f.path))}
+    jobs = _resolve_duplicates(jobs, exact, mtimes, notes)
     names = intake.output_names(job.submission for job in jobs)
     jobs = [replace(job, warnings=notes[id(job)], report=names[job.submission]) for job in jobs]
     return sorted(jobs, key=lambda j: (j.submission, j.notebook or "", j.path))

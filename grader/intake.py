@@ -200,14 +200,20 @@ def collect(paths: Sequence[str | os.PathLike[str]], known: Sequence[str]) -> li
     return found
 
 
+def readable_path(found: Found) -> str:
+    """The path to read a found file by: its real path where it is an accepted link."""
+    return os.path.realpath(found.path) if os.path.islink(found.path) else found.path
+
+
 def read_bytes(path: str | os.PathLike[str], limit: int = MAX_NOTEBOOK_BYTES) -> bytes:
     """The bytes of a regular file, at most ``limit``; ``OSError`` or ``ValueError`` otherwise.
 
     Opened without following a final symbolic link and without blocking, so a
-    FIFO or a device swapped in after :func:`collect` looked is refused, not read.
+    link, FIFO or device swapped in after :func:`collect` looked is refused, not
+    read. A link :func:`collect` accepted is read through its real path
+    (:func:`readable_path`).
     """
-    real = os.path.realpath(path)
-    fd = os.open(real, os.O_RDONLY | os.O_NOFOLLOW | os.O_NONBLOCK | os.O_CLOEXEC)
+    fd = os.open(path, os.O_RDONLY | os.O_NOFOLLOW | os.O_NONBLOCK | os.O_CLOEXEC)
     try:
         info = os.fstat(fd)
         if not stat.S_ISREG(info.st_mode):

@@ -121,6 +121,13 @@ def test_reading_refuses_a_file_swapped_for_a_pipe_after_it_was_listed(tmp_path)
         intake.read_bytes(tmp_path / "later.ipynb")
 
 
+def test_reading_refuses_a_link_swapped_in_after_it_was_listed(tmp_path):
+    (tmp_path / "secret").write_text("the instructor's")
+    (tmp_path / "later.ipynb").symlink_to(tmp_path / "secret")
+    with pytest.raises(OSError, match="Too many levels of symbolic links"):
+        intake.read_bytes(tmp_path / "later.ipynb")
+
+
 def test_one_file_handed_in_by_two_learners_is_an_error_row_naming_both(tmp_path):
     subs = _class(tmp_path, "alice")
     (subs / "eve").mkdir()
