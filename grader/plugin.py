@@ -78,12 +78,16 @@ def _first_line(text: str, limit: int = 300) -> str:
 
 
 def describe_failure(exc: BaseException) -> tuple[str, str | None, str | None, Any]:
-    """Message, expected repr, got repr and images (or None) for a failed case."""
+    """Message, expected repr, got repr and the pictures (or None) for a failed case.
+
+    The pictures are the two answers themselves (``{"expected": ..., "got": ...}``)
+    when the comparison judged them as images; the reports draw them.
+    """
     if isinstance(exc, SubmissionError):
         return exc.message, None, None, None
     if isinstance(exc, AssertionError) and hasattr(exc, "expected") and hasattr(exc, "got"):
         expected, got = exc.expected, exc.got
-        pictures = answers.images(expected, got) if getattr(exc, "is_image", False) else None
+        pictures = {"expected": expected, "got": got} if getattr(exc, "is_image", False) else None
         message = _first_line(str(exc)) or "the answer does not match the reference"
         return message, answers.short_repr(expected), answers.short_repr(got), pictures
     if isinstance(exc, AssertionError):
@@ -110,7 +114,7 @@ class Outcome:
     input: str | None = None
     expected: str | None = None
     got: str | None = None
-    images: dict[str, str] | None = None
+    images: dict[str, Any] | None = None
     output: str | None = None
 
 
@@ -243,7 +247,7 @@ class GraderPlugin:
             value = calls[-1].value if calls and calls[-1].returned else None
             pictures = None
             if self.public_only and answers.is_image(value) and min(value.shape[:2]) >= 8:
-                pictures = {"got": answers.png_uri(value)}
+                pictures = {"got": value}
             got = None if value is None else answers.short_repr(value)
             self.outcomes[item.nodeid] = Outcome(
                 True, input=_inputs(calls), got=got, images=pictures

@@ -8,7 +8,7 @@ A :class:`CaseResult` is one test case (one pytest item), a
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass, field, fields
 from typing import Any
 
 
@@ -20,10 +20,12 @@ class CaseResult:
     ``max_points`` is the question's points divided by its number of cases.
     ``input`` is the call the test made (``"rotation_2d(1.5)"``), ``expected``
     and ``got`` are short reprs (``expected`` only where a comparison failed),
-    ``images`` maps ``"expected"``, ``"got"`` and ``"difference"`` to PNG
-    ``data:`` URIs for image-valued answers that did not match (``"got"``
-    alone for a matching picture shown by ``check()``); ``output`` is what
-    the learner's function printed in a failed case (sandboxed runs only).
+    ``images`` holds the pictures themselves, as arrays, for image-valued
+    answers that did not match (``"expected"`` and ``"got"``; ``"got"`` alone
+    for a matching picture shown by ``check()``): the reports draw them
+    (:func:`grader.report.answers.images`), and :meth:`to_dict` leaves them
+    out. ``output`` is what the learner's function printed in a failed case
+    (sandboxed runs only).
     """
 
     question: str
@@ -36,14 +38,12 @@ class CaseResult:
     input: str | None = None
     expected: str | None = None
     got: str | None = None
-    images: dict[str, str] | None = None
+    images: dict[str, Any] | None = None
     output: str | None = None
 
-    def to_dict(self, *, images: bool = True) -> dict[str, Any]:
-        data = asdict(self)
-        if not images:
-            data.pop("images")
-        return data
+    def to_dict(self) -> dict[str, Any]:
+        """The case as plain data (its pictures left out: they are the reports' to draw)."""
+        return {f.name: getattr(self, f.name) for f in fields(self) if f.name != "images"}
 
 
 @dataclass
@@ -64,13 +64,13 @@ class QuestionResult:
             return 0.0
         return self.points * self.passed / len(self.cases)
 
-    def to_dict(self, *, images: bool = True) -> dict[str, Any]:
+    def to_dict(self) -> dict[str, Any]:
         return {
             "question": self.question,
             "score": self.score,
             "points": self.points,
             "passed": self.passed,
-            "cases": [case.to_dict(images=images) for case in self.cases],
+            "cases": [case.to_dict() for case in self.cases],
         }
 
 
@@ -124,7 +124,7 @@ class SubmissionResult:
                 return q
         raise KeyError(name)
 
-    def to_dict(self, *, images: bool = True) -> dict[str, Any]:
+    def to_dict(self) -> dict[str, Any]:
         return {
             "submission": self.submission,
             "notebook": self.notebook,
@@ -135,5 +135,5 @@ class SubmissionResult:
             "warnings": list(self.warnings),
             "sandbox": self.sandbox,
             "walls": list(self.walls),
-            "questions": [q.to_dict(images=images) for q in self.questions],
+            "questions": [q.to_dict() for q in self.questions],
         }

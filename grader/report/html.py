@@ -5,6 +5,7 @@ from __future__ import annotations
 import html
 from collections.abc import Sequence
 
+from grader.report import answers
 from grader.report.text import number, points_and_cases
 from grader.results import CaseResult, QuestionResult, SubmissionResult
 
@@ -65,14 +66,18 @@ def _tr(passed: bool, cells: str) -> str:
 
 
 def _pictures(case: CaseResult) -> str:
-    if not case.images:
+    """The case's pictures (yours, the reference's, their difference), drawn as PNGs."""
+    uris = (
+        answers.images(case.images.get("expected"), case.images.get("got")) if case.images else None
+    )
+    if not uris:
         return ""
     labels = {"got": "yours", "expected": "reference", "difference": "difference"}
     figures = [
-        f'<figure class="grader" style="{_FIGURE}"><img src="{case.images[key]}" alt="{label}"'
+        f'<figure class="grader" style="{_FIGURE}"><img src="{uris[key]}" alt="{label}"'
         f' style="{_IMAGE}"><figcaption>{label}</figcaption></figure>'
         for key, label in labels.items()
-        if key in case.images
+        if key in uris
     ]
     return "<div>" + "".join(figures) + "</div>"
 

@@ -15,7 +15,7 @@ def learner(name: str, results: Sequence[SubmissionResult]) -> dict[str, Any]:
         "submission": name,
         "total": sum(r.total for r in results),
         "max": sum(r.max for r in results),
-        "notebooks": [r.to_dict(images=False) for r in results],
+        "notebooks": [r.to_dict() for r in results],
     }
 
 

@@ -7,6 +7,7 @@ import tests.grader.toy_reference as ref
 from grader.check import NamespaceSubmission
 from grader.errors import SubmissionError
 from grader.plugin import public, question, run_suite
+from grader.report.html import question_table
 from grader.suites import find_suites, suite_for
 from tests.grader.helpers import SUITES
 
@@ -53,12 +54,17 @@ def test_a_mismatch_gives_its_message_expected_and_got():
     assert case.input == "double(1.0)"
 
 
-def test_an_image_mismatch_carries_three_pictures():
+def test_an_image_mismatch_carries_both_pictures_and_the_report_draws_three():
     namespace = dict(vars(ref))
     namespace["gradient"] = lambda n: ref.gradient(n)[:, ::-1]
-    case = _run(namespace).question("gradient").cases[0]
-    assert set(case.images) == {"expected", "got", "difference"}
-    assert all(uri.startswith("data:image/png;base64,") for uri in case.images.values())
+    question = _run(namespace).question("gradient")
+    case = question.cases[0]
+    assert set(case.images) == {"expected", "got"}
+    np.testing.assert_array_equal(case.images["got"], case.images["expected"][:, ::-1])
+    table = question_table(question)
+    assert table.count('<img src="data:image/png;base64,') == 3
+    for label in ("yours", "reference", "difference"):
+        assert f"<figcaption>{label}</figcaption>" in table
 
 
 def test_a_missing_function_fails_its_cases_with_the_reason():

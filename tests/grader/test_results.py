@@ -2,6 +2,8 @@
 
 import json
 
+import numpy as np
+
 from grader.results import CaseResult, QuestionResult, SubmissionResult
 
 
@@ -31,10 +33,11 @@ def test_submission_totals_sum_questions():
     assert result.question("g").points == 3
 
 
-def test_to_dict_is_json_and_can_leave_out_images():
-    case = CaseResult("f", "c", False, 0.0, 1.0, "bad", images={"got": "data:image/png;base64,"})
+def test_to_dict_is_json_and_leaves_the_pictures_to_the_reports():
+    picture = np.zeros((8, 8))
+    case = CaseResult("f", "c", False, 0.0, 1.0, "bad", images={"got": picture})
     result = SubmissionResult("a", "n", questions=[QuestionResult("f", 1.0, [case])])
-    data = result.to_dict(images=False)
+    data = result.to_dict()
     assert "images" not in data["questions"][0]["cases"][0]
     assert json.loads(json.dumps(data))["questions"][0]["cases"][0]["message"] == "bad"
-    assert result.to_dict()["questions"][0]["cases"][0]["images"] == case.images
+    assert case.images["got"] is picture
