@@ -187,6 +187,8 @@ def _grade_here(
 
     scratch = _scratch()
     folder = None
+    # The suite is found again here: the client's path to it need not exist on this machine.
+    job = replace(job, suite=None)
     if content is not None:
         folder = tempfile.mkdtemp(dir=scratch)
         local = Path(folder) / Path(job.path).name

@@ -42,7 +42,7 @@ from grader.isolation import DEFAULT_TIMEOUT
 from grader.results import SubmissionResult
 from grader.sandbox import Limits, SandboxError, SandboxSubmission, method
 from grader.submission import DeadSubmission
-from grader.suites import find_suites, suite_for
+from grader.suites import Suite, find_suites, suite_for
 
 if TYPE_CHECKING:
     from grader.plugin import SuiteRun
@@ -89,7 +89,11 @@ class Job:
 
     ``warnings`` go first in its row's warnings, ``report`` is the stem of its
     learner's report files and ``shown`` how reports name the file
-    (``class.zip:alice/01_x.ipynb``; default ``path``).
+    (``class.zip:alice/01_x.ipynb``; default ``path``). ``suite`` is the suite
+    that grades it (None: looked up by ``notebook`` when graded). ``read`` is
+    the notebook as :func:`plan` read it, when plan had to open the file to
+    tell which notebook it is (its metadata said); otherwise the file is read
+    once, by the worker that grades it, inside the job's budget.
     """
 
     path: str
@@ -99,6 +103,8 @@ class Job:
     warnings: tuple[str, ...] = ()
     report: str | None = None
     shown: str | None = None
+    suite: Suite | None = None
+    read: nb.Notebook | None = None
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "warnings", tuple(self.warnings))
@@ -109,29 +115,33 @@ def find_notebooks(paths: Iterable[str | os.PathLike[str]]) -> list[Path]:
     return sorted({Path(f.path) for f in intake.collect(list(paths), [])}, key=str)
 
 
-def _which(found: intake.Found, known: list[str]) -> tuple[str | None, str | None, bool]:
-    """Which notebook a file is, why it cannot be graded, and whether its name is exact."""
+def _which(
+    found: intake.Found, known: list[str]
+) -> tuple[str | None, str | None, bool, nb.Notebook | None]:
+    """Which notebook a file is, why it cannot be graded, whether its name is exact, and
+    the notebook itself when it had to be read to tell."""
     name = Path(found.path).name
     by_name = intake.course_name(name, known)
     if found.error is not None:
-        return by_name, found.error, False
+        return by_name, found.error, False, None
     if by_name is not None:
-        return by_name, None, not intake.is_copy(name, by_name)
+        return by_name, None, not intake.is_copy(name, by_name), None
     try:
-        notebook, _ = nb.identify(found.path, nb.read(found.path), known)
+        loaded = nb.load(found.path, known)
     except nb.NotebookError as exc:
-        return None, str(exc), False
+        return None, str(exc), False, None
     except Exception as exc:  # a hostile file must cost its own row only
-        return None, f"{name} cannot be read: {type(exc).__name__}", False
-    if notebook is None:
+        return None, f"{name} cannot be read: {type(exc).__name__}", False, None
+    if loaded.notebook is None:
         return (
             None,
             f"{name}: cannot tell which notebook this is; name it like "
             f"{known[0] if known else 'NN_name'}.ipynb or set its metadata "
             '{"grader": {"notebook": "NN_name"}}',
             False,
+            None,
         )
-    return notebook, None, False
+    return loaded.notebook, None, False, loaded
 
 
 def plan(
@@ -154,7 +164,8 @@ def plan(
     """
     from grader import exports
 
-    known = list(find_suites(suites_dir))
+    suites = find_suites(suites_dir)
+    known = list(suites)
     found: list[intake.Found] = []
     for given in paths:
         if os.path.isdir(given) and not os.path.islink(given):
@@ -190,7 +201,7 @@ def plan(
         given = f.path  # as listed; an accepted link is read (and graded) by its real path
         if f.error is None:
             f = replace(f, path=intake.readable_path(f))
-        notebook, error, is_exact = _which(f, known)
+        notebook, error, is_exact, loaded = _which(f, known)
         if error is None and not f.by_folder and f.learner in by_folder:
             error = (
                 f"{Path(f.path).name} would be graded as {f.learner}, who has a folder of "
@@ -218,7 +229,8 @@ def plan(
                 if given != listed:
                     notes[id(first)].append(f"{given} is the same file as {listed}; graded once")
                 continue
-        job = Job(f.path, f.learner, notebook, error)
+        suite = suites.get(notebook) if notebook is not None else None
+        job = Job(f.path, f.learner, notebook, error, suite=suite, read=loaded)
         if error is None and f.identity is not None:
             seen_identity[(f.learner, f.identity)] = (job, given)
         exact[id(job)] = is_exact
@@ -311,19 +323,24 @@ def _grade(job: Job, settings: Settings, deadline: float) -> tuple[str | None, _
     from grader.plugin import SuiteRun, run_cases
 
     if job.error is not None:
-        return job.notebook, _dead(job.notebook, job.error, settings)
-    suites = find_suites(settings.suites_dir)
-    try:
-        loaded = nb.load(job.path, list(suites))
-    except nb.NotebookError as exc:
-        return job.notebook, _dead(job.notebook, str(exc), settings)
+        return job.notebook, _dead(job, job.error, settings)
+    suites = None if job.suite is not None else find_suites(settings.suites_dir)
+    loaded = job.read
+    if loaded is None:
+        try:
+            known = list(suites) if suites is not None else [job.suite.notebook]
+            loaded = nb.load(job.path, known)
+        except nb.NotebookError as exc:
+            return job.notebook, _dead(job, str(exc), settings)
     notebook = job.notebook or loaded.notebook
     if notebook is None:
         return None, _Graded(error=f"{Path(job.path).name}: no question suite for it")
-    try:
-        suite = suite_for(notebook, suites=suites)
-    except KeyError as exc:
-        suite, missing = None, str(exc.args[0])
+    suite, missing = job.suite, None
+    if suite is None:
+        try:
+            suite = suite_for(notebook, suites=suites)
+        except KeyError as exc:
+            missing = str(exc.args[0])
     submission = SandboxSubmission(
         loaded.cells,
         limits=settings.limits,
@@ -342,18 +359,18 @@ def _grade(job: Job, settings: Settings, deadline: float) -> tuple[str | None, _
     return notebook, _Graded(run, (*empty, *loaded.warnings), submission.sandbox_error)
 
 
-def _dead(notebook: str | None, why: str, settings: Settings) -> _Graded:
+def _dead(job: Job, why: str, settings: Settings) -> _Graded:
     """A notebook that cannot be graded: its suite's cases, each failing with ``why``."""
-    from grader.plugin import SuiteRun
+    from grader.plugin import SuiteRun, run_cases
 
-    if notebook is None:
+    if job.notebook is None:
         return _Graded(error=why)
-    try:
-        suite = suite_for(notebook, settings.suites_dir)
-    except KeyError:
-        return _Graded(SuiteRun(sandbox=DeadSubmission.sandbox), error=why)
-    from grader.plugin import run_cases
-
+    suite = job.suite
+    if suite is None:
+        try:
+            suite = suite_for(job.notebook, settings.suites_dir)
+        except KeyError:
+            return _Graded(SuiteRun(sandbox=DeadSubmission.sandbox), error=why)
     run = run_cases(suite, DeadSubmission(why), public_only=settings.public_only)
     return _Graded(run, error=why)
 

@@ -32,6 +32,20 @@ def test_any_other_file_is_named_after_itself_with_its_notebook_from_metadata(tm
     assert _plan(tmp_path) == [("carol", "90_toy", None), ("dave_91_extra", "91_extra", None)]
 
 
+def test_a_notebook_plan_had_to_open_is_graded_from_that_one_reading(tmp_path):
+    path = write(tmp_path / "carol.ipynb", TOY_CORRECT, metadata={"grader": {"notebook": "90_toy"}})
+    named = write(tmp_path / "subs" / "dave" / "90_toy.ipynb", TOY_CORRECT)
+    [job] = plan([path], str(SUITES))
+    [by_name] = plan([named.parent.parent], str(SUITES))
+    assert job.suite.notebook == by_name.suite.notebook == "90_toy"
+    assert [c.number for c in job.read.cells] == [1]
+    assert by_name.read is None  # named like the course's notebook: the worker reads it
+    path.unlink()  # a second reading would now fail
+    result = grade.grade_job(job, grade.Settings(suites_dir=str(SUITES)))
+    assert result.error is None
+    assert result.total == result.max > 0
+
+
 def test_a_notebook_of_no_known_suite_is_an_error_row(tmp_path):
     write(tmp_path / "essay.ipynb")
     [(name, notebook, error)] = _plan(tmp_path)
