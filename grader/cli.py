@@ -244,7 +244,9 @@ def build_parser() -> argparse.ArgumentParser:
         description=(
             "Copy every notebook of SOLUTIONS_DIR into NOTEBOOKS_DIR with each region between "
             "'### BEGIN SOLUTION' and '### END SOLUTION' replaced by "
-            "raise NotImplementedError(...), outputs cleared; byte-identical on re-runs. "
+            "raise NotImplementedError(...), outputs cleared (except in cells whose first line "
+            "is '# NBVAL_CHECK_OUTPUT', whose stored output nbval compares); byte-identical "
+            "on re-runs. "
             "Refuses to write into SOLUTIONS_DIR (or a folder inside or around it), and to "
             "overwrite a learner notebook changed since its release, unless --force."
         ),

@@ -5,9 +5,11 @@ line ``### END SOLUTION`` (nbgrader's markers) is replaced by one line
 ``raise NotImplementedError("<function>: not implemented yet")`` at the
 BEGIN marker's indentation; what comes before and after (the ``def`` line, the
 docstring) stays. Markdown cells are copied as they are. Outputs and execution
-counts are cleared, cell and notebook metadata reduced to what the course
-uses, and the file written in one fixed format, so that releasing twice gives
-the same bytes.
+counts are cleared, except in a cell whose first line is ``# NBVAL_CHECK_OUTPUT``:
+a worked example whose stored output nbval compares, in the learner's copy
+too (it computes with the reference, so it runs before any stub is filled).
+Cell and notebook metadata are reduced to what the course uses, and the file
+written in one fixed format, so that releasing twice gives the same bytes.
 
 The learner notebooks are the instructor's files too, so a release never
 overwrites one it did not write: each released notebook carries in its
@@ -32,6 +34,7 @@ END = "### END SOLUTION"
 KEEP_CELL_METADATA = ("tags", "deletable", "editable")
 KERNELSPEC = {"display_name": "Python 3 (ipykernel)", "language": "python", "name": "python3"}
 STAMP = "grader_release"
+PINNED = "# NBVAL_CHECK_OUTPUT"
 _DEF = re.compile(r"^(\s*)(?:async\s+)?def\s+([A-Za-z_]\w*)")
 
 
@@ -106,8 +109,10 @@ def release_notebook(node: Any, where: str) -> Any:
             cell["id"] = f"cell-{number}"
         if cell.cell_type == "code":
             cell.source = strip_solutions(cell.source, f"{where}: cell {number}")
-            cell.outputs = []
-            cell.execution_count = None
+            # nbval compares a pinned cell only if it has an execution count.
+            if cell.source.split("\n", 1)[0].strip() != PINNED:
+                cell.outputs = []
+                cell.execution_count = None
         else:
             cell.pop("outputs", None)
             cell.pop("execution_count", None)

@@ -109,6 +109,24 @@ def test_release_clears_outputs_and_metadata_and_keeps_markdown(tmp_path):
     nbformat.validate(node)
 
 
+def test_a_pinned_worked_example_keeps_its_output_for_nbval(tmp_path):
+    printed = [nbformat.v4.new_output("stream", name="stdout", text="(0.0, 0.5)\n")]
+    node = nbformat.v4.new_notebook()
+    node.cells = [
+        nbformat.v4.new_code_cell(source, execution_count=4, outputs=printed)
+        for source in (
+            "# NBVAL_CHECK_OUTPUT\nprint(pixel_to_ndc(500, 250, 1000, 1000))",
+            "x = 1\n# NBVAL_CHECK_OUTPUT\nprint(x)",  # not the first line: not pinned
+        )
+    ]
+    (tmp_path / "solutions").mkdir()
+    nbformat.write(node, str(tmp_path / "solutions" / "03_x.ipynb"))
+    main(tmp_path / "solutions", tmp_path / "notebooks")
+    pinned, other = nbformat.read(str(tmp_path / "notebooks" / "03_x.ipynb"), as_version=4).cells
+    assert pinned.execution_count == 4 and pinned.outputs == printed
+    assert other.execution_count is None and other.outputs == []
+
+
 def test_release_is_byte_identical_when_run_again(tmp_path):
     _solution(tmp_path / "solutions" / "01_x.ipynb")
     assert main(tmp_path / "solutions", tmp_path / "notebooks") == [
