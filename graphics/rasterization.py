@@ -963,7 +963,11 @@ def fill_triangles(triangles: ArrayLike, width: int, height: int) -> tuple[np.nd
 
 
 def fill_triangles_rows(
-    x: np.ndarray, y: np.ndarray, width: int, height: int
+    x: np.ndarray,
+    y: np.ndarray,
+    width: int,
+    height: int,
+    values: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """:func:`fill_triangles` on corners given as component rows, the pipeline's layout.
 
@@ -974,12 +978,22 @@ def fill_triangles_rows(
     per-triangle and per-fragment data this way. Nothing is checked: the
     caller has.
 
+    With ``values``, per-corner values are interpolated along the spans
+    instead of the weights being returned: the lecture's incremental
+    interpolation, where a value is found at a span's first pixel and then
+    grows by the same step at every pixel of the span. (The weights are the
+    values of the corners ``(1, 0, 0)``, ``(0, 1, 0)`` and ``(0, 0, 1)``.)
+    The interpolation is linear on the screen: for perspective-correct
+    attributes interpolate ``value / w`` and ``1 / w`` and divide.
+
     Parameters
     ----------
     x, y : numpy.ndarray, shape (3, T)
         Window coordinates of the corners, finite.
     width, height : int
         The window size in pixels, at least 1.
+    values : numpy.ndarray, shape (C, 3, T), optional
+        C values at each corner of each triangle, finite.
 
     Returns
     -------
@@ -987,8 +1001,9 @@ def fill_triangles_rows(
         Each fragment's pixel as the linear index ``y * width + x``.
     triangle : numpy.ndarray of int64, shape (K,)
         Which triangle it belongs to.
-    bary : numpy.ndarray, shape (3, K)
-        Its barycentric weights, as rows.
+    bary : numpy.ndarray, shape (3, K) or (C, K)
+        Its barycentric weights, as rows; or, with ``values``, the values
+        interpolated there.
 
     Examples
     --------
@@ -999,12 +1014,52 @@ def fill_triangles_rows(
     (array([0, 1, 2, 3, 5]), array([0, 0, 0, 0, 0]))
     >>> bary[:, 1]
     array([0.75, 0.25, 0.  ])
+
+    A depth of 0, 1 and 2 at the corners, interpolated along the spans:
+
+    >>> fill_triangles_rows(x, y, 5, 5, values=np.array([[[0.0], [1.0], [2.0]]]))[2][:, :5]
+    array([[0.  , 0.25, 0.5 , 0.75, 0.5 ]])
     """
     area = twice_area(x[0], y[0], x[1], y[1], x[2], y[2])
     live = np.flatnonzero(area != 0)
     every = len(live) == len(area)
     if not every:
         x, y, area = x[:, live], y[:, live], area[live]
+        values = None if values is None else values[:, :, live]
+    # The spans of a few thousand triangles at a time, so that the arrays over
+    # their scan lines stay small and in cache; then all the spans' pixels.
+    spans = []
+    for first in range(0, len(area), _TRIANGLES):
+        batch = slice(first, first + _TRIANGLES)
+        part = None if values is None else values[:, :, batch]
+        found = _triangle_spans(x[:, batch], y[:, batch], area[batch], width, height, part)
+        found[2] += first
+        spans.append(found)
+    if not spans:
+        spans.append(_triangle_spans(x, y, area, width, height, values))
+    columns = zip(*spans, strict=True)
+    first_pixel, length, tri, begin, step = (np.concatenate(c, axis=-1) for c in columns)
+    pixel, which, interpolated = _span_pixels(
+        first_pixel, length, tri if every else live[tri], begin, step
+    )
+    if values is None:  # the third weight is what the other two leave
+        interpolated = np.concatenate([interpolated, [1.0 - interpolated[0] - interpolated[1]]])
+    return pixel, which, interpolated
+
+
+def _triangle_spans(
+    x: np.ndarray,
+    y: np.ndarray,
+    area: np.ndarray,
+    width: int,
+    height: int,
+    values: np.ndarray | None,
+) -> list[np.ndarray]:
+    """The spans of triangles of non-zero ``area``, for :func:`_span_pixels`.
+
+    Each span's first pixel (linear index), length, triangle, and the values
+    (or the first two weights) at its first pixel and their step per pixel.
+    """
     # 1. The edge table: corners by y (top, middle, bottom), edges from their
     # upper end. A horizontal edge's slope is never used: it has no scan line.
     order = np.argsort(y, axis=0, kind="stable")
@@ -1015,66 +1070,86 @@ def fill_triangles_rows(
         slope_upper = np.where(sy[1] != sy[0], (sx[1] - sx[0]) / (sy[1] - sy[0]), 0.0)
         slope_lower = np.where(sy[2] != sy[1], (sx[2] - sx[1]) / (sy[2] - sy[1]), 0.0)
     # 2. The scan lines of each part, ceil(y_top) <= y < ceil(y_middle) and
-    # ceil(y_middle) <= y < ceil(y_bottom), cut to the window.
+    # ceil(y_middle) <= y < ceil(y_bottom), cut to the window. Part 2 t is the
+    # upper part of triangle t, 2 t + 1 its lower part; the short edge of
+    # each part starts at the part's top corner.
     first = np.clip(np.ceil(sy), 0, height).astype(np.int64)
     counts = np.stack([first[1] - first[0], first[2] - first[1]], axis=1).ravel()
-    part = np.repeat(np.arange(len(counts)), counts)  # 2 t: upper part of t, 2 t + 1: lower
+    part = np.repeat(np.arange(len(counts)), counts)
     tri = part >> 1
-    lower = (part & 1).astype(bool)
     offsets = np.cumsum(counts) - counts
-    row_y = first[lower.astype(np.int64), tri] + (np.arange(len(part)) - offsets[part])
+    row_y = (first[:2].T.ravel() - offsets)[part] + np.arange(len(part))
     yy = row_y.astype(np.float64)
+    short_x, short_y = sx[:2].T.ravel(), sy[:2].T.ravel()
+    short_slope = np.stack([slope_upper, slope_lower], axis=1).ravel()
     # 3. The crossings of the long and the short edge, and the spans between.
     x_long = sx[0, tri] + (yy - sy[0, tri]) * slope_long[tri]
-    x_short = np.where(
-        lower,
-        sx[1, tri] + (yy - sy[1, tri]) * slope_lower[tri],
-        sx[0, tri] + (yy - sy[0, tri]) * slope_upper[tri],
-    )
+    x_short = short_x[part] + (yy - short_y[part]) * short_slope[part]
     start = np.clip(np.ceil(np.minimum(x_long, x_short)), 0, width).astype(np.int64)
     end = np.clip(np.ceil(np.maximum(x_long, x_short)), 0, width).astype(np.int64)
     keep = np.flatnonzero(start < end)
     tri, row_y, yy, start, end = tri[keep], row_y[keep], yy[keep], start[keep], end[keep]
-    # 4. Weights by sub-areas at each span's first pixel, and their steps in x.
+    # 4. The weights by sub-areas at each span's first pixel, and their step
+    # from one pixel to the next (the same all over a triangle).
+    inverse = 1.0 / area
+    step_a, step_b = (y[1] - y[2]) * inverse, (y[2] - y[0]) * inverse
     ax, ay, bx, by, cx, cy = x[0, tri], y[0, tri], x[1, tri], y[1, tri], x[2, tri], y[2, tri]
-    inverse = 1.0 / area[tri]
     first_x = start.astype(np.float64)
     wa, wb = twice_area(first_x, yy, bx, by, cx, cy), twice_area(first_x, yy, cx, cy, ax, ay)
-    wa *= inverse
-    wb *= inverse
-    step_a, step_b = (by - cy) * inverse, (cy - ay) * inverse
-    if not every:
-        tri = live[tri]
-    # The spans' pixels, a few thousand at a time so that the temporaries stay
-    # in cache: each step is a cheap pass over them, so memory traffic sets
-    # the time.
-    ends = np.cumsum(end - start)
-    firsts = ends - (end - start)
+    wa *= inverse[tri]
+    wb *= inverse[tri]
+    if values is None:
+        begin, step = np.stack([wa, wb]), np.stack([step_a[tri], step_b[tri]])
+    else:
+        # A value and its step are mixed from the corners' values like the
+        # weights: sum_j value_j * weight_j.
+        q = np.take(values, tri, axis=2)
+        begin = q[:, 0] * wa + q[:, 1] * wb + q[:, 2] * (1.0 - wa - wb)
+        step = q[:, 0] * step_a[tri] + q[:, 1] * step_b[tri] - q[:, 2] * (step_a + step_b)[tri]
+    return [row_y * width + start, end - start, tri, begin, step]
+
+
+def _span_pixels(
+    first_pixel: np.ndarray,
+    length: np.ndarray,
+    label: np.ndarray,
+    begin: np.ndarray,
+    step: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The pixels of spans, the label of the span each is in, and values stepped along the spans.
+
+    Span ``s`` covers the linear pixel indices ``first_pixel[s] + k`` for
+    ``0 <= k < length[s]``, where value ``c`` is ``begin[c, s] + k *
+    step[c, s]``. Expanded a few thousand pixels at a time, so that the
+    temporaries stay in cache: each step is a cheap pass over them, and
+    memory traffic sets the time.
+    """
+    ends = np.cumsum(length)
+    firsts = ends - length
     total = int(ends[-1]) if len(ends) else 0
     pixel = np.empty(total, dtype=np.int64)
-    which = np.empty(total, dtype=np.int64)
-    bary = np.empty((3, total))
-    base = row_y * width + start - firsts  # pixel = base + running index
+    labels = np.empty(total, dtype=np.int64)
+    values = np.empty((len(begin), total))
+    base = first_pixel - firsts  # pixel = base + running index
     cuts = [0, *np.searchsorted(ends, np.arange(_PIXELS, total, _PIXELS), side="right"), len(ends)]
     for s0, s1 in zip(cuts[:-1], cuts[1:], strict=True):
         if s0 == s1:
             continue
         p0, p1 = int(firsts[s0]), int(ends[s1 - 1])
-        span = np.repeat(np.arange(s0, s1), end[s0:s1] - start[s0:s1])
+        span = np.repeat(np.arange(s0, s1), length[s0:s1])
+        labels[p0:p1] = label[span]
         along = np.arange(p0, p1)
         pixel[p0:p1] = base[span] + along
-        which[p0:p1] = tri[span]
         k = (along - firsts[span]).astype(np.float64)  # pixels from the span's first
-        a, b, c = bary[0, p0:p1], bary[1, p0:p1], bary[2, p0:p1]
-        np.multiply(k, step_a[span], out=a)
-        a += wa[span]
-        np.multiply(k, step_b[span], out=b)
-        b += wb[span]
-        np.subtract(1.0, a, out=c)
-        c -= b
-    return pixel, which, bary
+        for c in range(len(begin)):
+            out = values[c, p0:p1]
+            np.multiply(k, step[c, span], out=out)
+            out += begin[c, span]
+    return pixel, labels, values
 
 
-# Pixels expanded per batch in fill_triangles_rows: the batch's temporaries
-# (64 KiB each) stay in cache.
+# Triangles rasterized per batch in fill_triangles_rows, and pixels expanded
+# per batch in _span_pixels: the batch's temporaries (64 KiB each for the
+# pixels) stay in cache.
+_TRIANGLES = 1 << 11
 _PIXELS = 1 << 13

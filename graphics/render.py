@@ -23,17 +23,24 @@ the order of the lecture:
    the test on what is actually drawn, so it stays right after clipping and
    for any projection; for a perspective camera it agrees with
    :func:`graphics.shading.backface_mask`.)
-5. **Rasterize** (:func:`graphics.rasterization.fill_triangles`, the
+5. **Rasterize** (:func:`graphics.rasterization.fill_triangles_rows`, the
    vectorized :func:`graphics.rasterization.fill_triangle`): every pixel
-   centre inside a triangle becomes a fragment with its barycentric weights.
+   centre inside a triangle becomes a fragment, with its window depth found
+   at each span's first pixel and stepped along the span (depth is affine on
+   the screen).
 6. **Z-buffer**: per pixel the fragment of smallest depth wins.
-7. **Shade** only the winning fragments (deferred shading), with
-   :func:`graphics.illumination.shade_rows` (:func:`graphics.illumination.shade`
-   on component rows): ``"flat"`` lights each face once at its
-   centroid with its face normal, ``"gouraud"`` lights the vertices and
-   interpolates the colours, ``"phong"`` interpolates world positions and
-   normals and lights every pixel. A texture multiplies the ambient, diffuse
-   and emitted light; the specular highlight is added on top.
+7. **Shade** only the winning fragments (deferred shading), a few thousand
+   at a time, with :func:`graphics.illumination.shade_rows`
+   (:func:`graphics.illumination.shade` on component rows): ``"flat"`` lights
+   each face once at its centroid with its face normal, ``"gouraud"`` lights
+   the vertices and interpolates the colours, ``"phong"`` interpolates world
+   positions and normals and lights every pixel. An attribute is
+   interpolated from its triangle's *plane* on the screen: its value at one
+   corner and its gradient, the steps the scan-line algorithm adds per pixel
+   along a span and per scan line, so a fragment's value is found from its
+   offset to that corner without stepping. A texture multiplies the
+   ambient, diffuse and emitted light; the specular highlight is added on
+   top.
 
 **Pixel centres.** The centre of pixel ``(x, y)`` is the window point
 ``(x, y)``, and window and NDC are related exactly as in
@@ -46,8 +53,9 @@ there.
 
 **Interpolation is perspective-correct.** Barycentric weights found on the
 screen are right for window depth, which is affine in screen space, but not
-for the attributes (normals, positions, colours, ``uv``): those are weighted
-by ``lambda_i / w_i`` and renormalized, as OpenGL does.
+for the attributes (normals, positions, colours, ``uv``): for those
+``value / w`` and ``1 / w`` are interpolated on the screen and divided,
+which is weighting by ``lambda_i / w_i`` and renormalizing, as OpenGL does.
 """
 
 from __future__ import annotations
@@ -70,7 +78,7 @@ from graphics._checks import (
     check_vector,
     is_zero_area,
 )
-from graphics._geometry import dot_columns, mix, mix_rows, twice_area
+from graphics._geometry import dot_columns, twice_area
 from graphics.camera import ndc_to_pixel
 from graphics.illumination import Light, Material, check_lighting, shade_rows
 from graphics.rasterization import fill_triangles_rows
@@ -258,31 +266,25 @@ def _carry(values: np.ndarray, sources: np.ndarray, t: np.ndarray) -> np.ndarray
 
 
 @dataclasses.dataclass
-class _Fragments:
-    """The visible fragment of each covered pixel, and what shading needs."""
+class _Triangles:
+    """The triangles drawn, after clipping and culling, as component rows."""
 
-    pixel: np.ndarray  # (K,) linear index y * W + x
-    face: np.ndarray  # (K,) index of the original face
-    corners: np.ndarray  # (3, K) vertex indices (into the clipped vertex list)
-    weights: np.ndarray  # (3, K) perspective-correct barycentric weights
-    depth: np.ndarray  # (K,) window depth
+    corners: np.ndarray  # (3, T) vertex indices, into the clipped vertex list
+    face: np.ndarray  # (T,) index of the original face
+    x: np.ndarray  # (3, T) window x of the corners
+    y: np.ndarray  # (3, T) window y of the corners
+    inverse_w: np.ndarray  # (3, T) 1 / w of the corners
     sources: np.ndarray  # see clip_near
     t: np.ndarray
 
 
-def _corner_values(per_corner: np.ndarray, f: np.ndarray, frags: _Fragments) -> np.ndarray:
-    """Per-face-corner values (F, 3, C) at the three vertices of each fragment's triangle.
+@dataclasses.dataclass
+class _Fragments:
+    """The visible fragment of each covered pixel."""
 
-    A vertex made by clipping blends two vertices of its parent face; their
-    values are looked up at the parent's corners that hold them.
-    """
-    corners = frags.corners.T
-    sources = frags.sources[corners]  # (K, 3, 2) vertex indices
-    t = frags.t[corners][..., None]
-    face = frags.face
-    slot = np.argmax(f[face][:, None, None, :] == sources[..., None], axis=-1)  # (K, 3, 2)
-    values = per_corner[face[:, None, None], slot]  # (K, 3, 2, C)
-    return values[:, :, 0] + t * (values[:, :, 1] - values[:, :, 0])
+    pixel: np.ndarray  # (K,) linear index y * W + x
+    triangle: np.ndarray  # (K,) index into the _Triangles
+    depth: np.ndarray  # (K,) window depth
 
 
 def _vertex_normals(world: np.ndarray, f: np.ndarray) -> np.ndarray:
@@ -314,7 +316,7 @@ def _visible(
     projection: np.ndarray,
     width: int,
     height: int,
-) -> _Fragments:
+) -> tuple[_Triangles, _Fragments]:
     """Stages 1 to 6: from world-space vertices to the nearest fragment per pixel."""
     clip = np.concatenate([world, np.ones((len(world), 1))], axis=1) @ (projection @ view).T
     tri_faces, parent, sources, t = _clip_near(clip, faces)
@@ -331,47 +333,38 @@ def _visible(
     # Per-triangle data from here on are component rows (see graphics._geometry).
     corners = np.ascontiguousarray(tri_faces.T)  # (3, T) vertex indices
     x, y = window[:, 0][corners], window[:, 1][corners]
-    front = twice_area(x[0], y[0], x[1], y[1], x[2], y[2]) < 0  # counter-clockwise on screen
-    corners, parent = corners[:, front], parent[front]
+    front = np.flatnonzero(twice_area(x[0], y[0], x[1], y[1], x[2], y[2]) < 0)  # counter-clockwise
+    corners, parent, x, y = corners[:, front], parent[front], x[:, front], y[:, front]
+    triangles = _Triangles(corners, parent, x, y, 1.0 / safe_w[corners], sources, t)
 
-    pixel, tri, bary = fill_triangles_rows(x[:, front], y[:, front], width, height)
-    # (np.take along an axis gathers far faster than fancy indexing does.)
-    corners = np.take(corners, tri, axis=1)  # (3, K): the fragments' triangles from here on
-    depth = dot_columns(bary, window[:, 2][corners])
-    face = parent[tri]
+    # Window depth is affine on the screen: the rasterizer steps it along the spans.
+    pixel, tri, depth = fill_triangles_rows(x, y, width, height, values=window[:, 2][corners][None])
+    depth = depth[0]
     keep = depth <= 1.0  # beyond the far plane
     if not keep.all():
-        pixel, face, corners, bary, depth = _select(
-            np.flatnonzero(keep), pixel, face, corners, bary, depth
-        )
-    win_at = _nearest(pixel, depth, face, width * height)
+        pixel, tri, depth = _select(np.flatnonzero(keep), pixel, tri, depth)
+    win_at = _nearest(pixel, depth, tri, parent, width * height)
     if win_at is not None:
-        pixel, face, corners, bary, depth = _select(win_at, pixel, face, corners, bary, depth)
-
-    weights = bary  # no longer needed: reused in place
-    inverse_w = 1.0 / safe_w
-    for j in range(3):
-        weights[j] *= inverse_w[corners[j]]
-    weights /= weights[0] + weights[1] + weights[2]
-    return _Fragments(pixel, face, corners, weights, depth, sources, t)
+        pixel, tri, depth = _select(win_at, pixel, tri, depth)
+    return triangles, _Fragments(pixel, tri, depth)
 
 
 def _select(which: np.ndarray, *arrays: np.ndarray) -> list[np.ndarray]:
-    """The fragments ``which`` (indices) of per-fragment arrays, (K,) or rows (3, K)."""
-    return [np.take(a, which, axis=-1) for a in arrays]
+    """The fragments ``which`` (indices) of per-fragment arrays (K,)."""
+    return [np.take(a, which) for a in arrays]
 
 
 def _nearest(
-    pixel: np.ndarray, depth: np.ndarray, face: np.ndarray, size: int
+    pixel: np.ndarray, depth: np.ndarray, tri: np.ndarray, face: np.ndarray, size: int
 ) -> np.ndarray | None:
     """Indices of the fragments that pass the depth test, one per covered pixel.
 
     ``None`` when no pixel is covered twice, so that all of them pass.
 
     The z-buffer as a sort: per pixel the smallest depth wins and, on a tie,
-    the lower face index, which is what drawing the faces in order with
-    ``GL_LESS`` keeps. Only pixels covered more than once need sorting; on a
-    closed mesh after culling that is a small fraction.
+    the lower face index (``face[tri]``), which is what drawing the faces in
+    order with ``GL_LESS`` keeps. Only pixels covered more than once need
+    sorting; on a closed mesh after culling that is a small fraction.
     """
     # A closed mesh after culling covers each pixel once or not at all: a
     # mask of the pixels hit finds that with less memory than a count would.
@@ -383,7 +376,7 @@ def _nearest(
     contested = count[pixel] > 1
     alone = np.flatnonzero(~contested)
     rivals = np.flatnonzero(contested)
-    order = rivals[np.lexsort((face[rivals], depth[rivals], pixel[rivals]))]
+    order = rivals[np.lexsort((face[tri[rivals]], depth[rivals], pixel[rivals]))]
     first = np.ones(len(order), dtype=bool)
     first[1:] = pixel[order][1:] != pixel[order][:-1]
     return np.concatenate([alone, order[first]])
@@ -453,10 +446,10 @@ def face_buffer(
     w = check_int(width, "width", low=1)
     h = check_int(height, "height", low=1)
     world, f, drawn = _to_world(v, f, model)
-    frags = _visible(world, f, view, projection, w, h)
+    triangles, frags = _visible(world, f, view, projection, w, h)
     face = np.full(h * w, -1, dtype=np.int64)
     depth = np.full(h * w, np.inf)
-    face[frags.pixel] = drawn[frags.face]
+    face[frags.pixel] = drawn[triangles.face[frags.triangle]]
     depth[frags.pixel] = frags.depth
     return face.reshape(h, w), depth.reshape(h, w)
 
@@ -615,7 +608,7 @@ def render(
     eye = eye[:3] / eye[3]
 
     # 2.-6. Clip, divide, cull, rasterize and depth-test: the visible fragments.
-    frags = _visible(world, f, view, projection, w, h)
+    triangles, frags = _visible(world, f, view, projection, w, h)
 
     # 7. Shade the visible fragments only, over the background.
     # (np.zeros gets memory the system has zeroed already, so the usual black
@@ -623,23 +616,10 @@ def render(
     image = np.zeros((h * w, 3))
     if back.any():
         image[:] = back
-    if len(frags.pixel) == 0:
-        return image.reshape(h, w, 3)
-    if tex is None:
-        (color,) = _light(shading, world, f, normals, frags, eye, lights, [material])
-    else:
-        # The texture tints the ambient, diffuse and emitted light; the
-        # specular highlight, lit apart, is added on top.
-        matte = dataclasses.replace(material, ks=0.0)
-        gloss = dataclasses.replace(material, ka=0.0, kd=0.0, ke=0.0)
-        lit, highlight = _light(shading, world, f, normals, frags, eye, lights, [matte, gloss])
-        texel = sample_bilinear(tex, _uv_at_fragments(coords, f, model, frags))
-        color = texel.T * lit + highlight
-    # Interpolated colours may stray past 1 by a rounding error. (One channel
-    # at a time: a scatter of contiguous rows is faster than one of columns.)
-    np.clip(color, 0.0, 1.0, out=color)
-    for channel in range(3):
-        image[frags.pixel, channel] = color[channel]
+    if len(frags.pixel):
+        mirrored = bool(np.linalg.det(model[:3, :3]) < 0)
+        scene = _Scene(world, f, normals, eye, lights, tex, coords, mirrored)
+        _shade(image, shading, material, scene, triangles, frags, w)
     return image.reshape(h, w, 3)
 
 
@@ -658,89 +638,195 @@ def _check_texture(
     return tex, coords
 
 
-def _light(
+@dataclasses.dataclass
+class _Scene:
+    """What shading needs besides the fragments: the world-space mesh and its lighting."""
+
+    world: np.ndarray  # (V, 3) vertices
+    faces: np.ndarray  # (F, 3) the faces drawn
+    normals: np.ndarray  # (F, 3) face normals (flat) or (V, 3) vertex normals
+    eye: np.ndarray  # (3,)
+    lights: list[Light]
+    texture: np.ndarray | None
+    uv: np.ndarray | None  # (V, 2) or (F, 3, 2)
+    mirrored: bool  # the model matrix mirrors, so the faces were reversed
+
+
+# Fragments interpolated, lit and written per chunk: the chunk's attributes
+# and the lighting's temporaries stay in cache, and no fresh memory is needed
+# for arrays over every fragment.
+_CHUNK = 2**13
+
+
+def _shade(
+    image: np.ndarray,
     shading: str,
-    world: np.ndarray,
-    faces: np.ndarray,
-    normals: np.ndarray,
+    material: Material,
+    scene: _Scene,
+    triangles: _Triangles,
     frags: _Fragments,
-    eye: np.ndarray,
-    lights: list[Light],
-    materials: list[Material],
-) -> list[np.ndarray]:
-    """The colour (3, K) of every visible fragment under each of ``materials``.
+    width: int,
+) -> None:
+    """Stage 7: colour the visible fragments into ``image`` (W H, 3), a chunk at a time.
 
     ``"flat"`` lights each visible face once, at its centroid, with its face
     normal; ``"gouraud"`` lights the vertices and interpolates the colours;
     ``"phong"`` interpolates positions and normals and lights every fragment.
+    A texture tints the ambient, diffuse and emitted light; the specular
+    highlight, lit apart, is added on top.
     """
-    if shading == "flat":
-        seen, back_index = np.unique(frags.face, return_inverse=True)
-        centroids = world[faces[seen]].mean(axis=1)
-        at_faces = [shade_rows(centroids.T, normals[seen].T, eye, lights, m) for m in materials]
-        return [colours[:, back_index] for colours in at_faces]
-    if shading == "gouraud":
-        at_vertices = [shade_rows(world.T, normals.T, eye, lights, m) for m in materials]
-        return [_at_fragments(colours.T, frags) for colours in at_vertices]
-    table = _vertex_rows(np.concatenate([world, normals], axis=1), frags)
-    return _phong(table, frags, eye, lights, materials)
+    if scene.texture is None:
+        materials = [material]
+    else:
+        materials = [
+            dataclasses.replace(material, ks=0.0),
+            dataclasses.replace(material, ka=0.0, kd=0.0, ke=0.0),
+        ]
+    # What is interpolated over each triangle, per corner: (C, 3, T).
+    per_corner = []
+    if shading == "phong":
+        per_corner.append(_per_corner(np.concatenate([scene.world, scene.normals], 1), triangles))
+    elif shading == "gouraud":
+        for m in materials:
+            at_vertices = shade_rows(scene.world.T, scene.normals.T, scene.eye, scene.lights, m)
+            per_corner.append(_per_corner(at_vertices.T, triangles))
+    else:
+        at_triangles = _flat_colours(scene, triangles, frags, materials)
+    if scene.uv is not None:
+        per_corner.append(_uv_per_corner(scene, triangles))
+    planes = _screen_planes(np.concatenate(per_corner), triangles) if per_corner else None
+
+    for start in range(0, len(frags.pixel), _CHUNK):
+        pixel = frags.pixel[start : start + _CHUNK]
+        tri = frags.triangle[start : start + _CHUNK]
+        values = None if planes is None else _at_fragments(planes, triangles, pixel, tri, width)
+        if shading == "phong":
+            try:
+                lit = [
+                    shade_rows(values[:3], values[3:6], scene.eye, scene.lights, m)
+                    for m in materials
+                ]
+            except ValueError:
+                _raise_for_all(planes, triangles, frags, width, scene, materials)
+                raise
+        elif shading == "gouraud":
+            lit = [values[3 * i : 3 * i + 3] for i in range(len(materials))]
+        else:
+            lit = [np.take(colours, tri, axis=1) for colours in at_triangles]
+        if scene.texture is None:
+            (colour,) = lit
+        else:
+            texel = sample_bilinear(scene.texture, values[-2:].T)
+            colour = texel.T * lit[0] + lit[1]
+        # Interpolated colours may stray past 1 by a rounding error. (One
+        # channel at a time: a scatter of contiguous rows is faster than one
+        # of columns.)
+        np.clip(colour, 0.0, 1.0, out=colour)
+        for channel in range(3):
+            image[pixel, channel] = colour[channel]
 
 
-def _at_fragments(per_vertex: np.ndarray, frags: _Fragments) -> np.ndarray:
-    """Per-vertex values (V, C) interpolated at the fragments, as rows (C, K)."""
-    return mix_rows(_vertex_rows(per_vertex, frags), frags.corners, frags.weights)
-
-
-def _uv_at_fragments(
-    coords: np.ndarray, faces: np.ndarray, model: np.ndarray, frags: _Fragments
-) -> np.ndarray:
-    """Texture coordinates (K, 2) at the fragments, per vertex (V, 2) or per corner (F, 3, 2)."""
-    if coords.ndim == 2:
-        return _at_fragments(coords, frags).T
-    # A mirroring model matrix reversed the faces (see _to_world): their corners too.
-    per_corner = coords[:, ::-1] if np.linalg.det(model[:3, :3]) < 0 else coords
-    values = _corner_values(per_corner, faces, frags)  # (K, 3, 2)
-    return mix(frags.weights.T, values.transpose(1, 0, 2))
-
-
-def _vertex_rows(per_vertex: np.ndarray, frags: _Fragments) -> np.ndarray:
-    """Per-vertex values (V, C) as rows (C, V + M), with the vertices clipping made."""
-    n = len(per_vertex)
-    if len(frags.sources) > n:
-        made = _carry(per_vertex, frags.sources[n:], frags.t[n:])
-        per_vertex = np.concatenate([per_vertex, made])
-    return np.ascontiguousarray(per_vertex.T)
-
-
-# Fragments interpolated and lit per chunk in Phong shading: the chunk's
-# positions and normals, (6, _CHUNK), and the lighting's temporaries stay in
-# cache, and no fresh memory is needed for arrays over every fragment.
-_CHUNK = 2**13
-
-
-def _phong(
-    table: np.ndarray,
+def _raise_for_all(
+    planes: np.ndarray,
+    triangles: _Triangles,
     frags: _Fragments,
-    eye: np.ndarray,
-    lights: list[Light],
+    width: int,
+    scene: _Scene,
     materials: list[Material],
-) -> list[np.ndarray]:
-    """Per-fragment lighting, (3, K) for each of ``materials``, from positions and normals (6, V).
+) -> None:
+    """Raise what shading all the fragments at once raises: the index among all, not in a chunk."""
+    values = _at_fragments(planes, triangles, frags.pixel, frags.triangle, width)
+    for m in materials:
+        shade_rows(values[:3], values[3:6], scene.eye, scene.lights, m)
 
-    Interpolated and lit chunk by chunk (see ``_CHUNK``).
+
+def _flat_colours(
+    scene: _Scene, triangles: _Triangles, frags: _Fragments, materials: list[Material]
+) -> list[np.ndarray]:
+    """The colour (3, T) of each triangle under each material, lit at its face's centroid.
+
+    Only the faces seen are lit (the others are left black).
     """
-    count = len(frags.pixel)
-    try:
-        lit = [np.empty((3, count)) for _ in materials]
-        for start in range(0, count, _CHUNK):
-            rows = slice(start, start + _CHUNK)
-            both = mix_rows(table, frags.corners[:, rows], frags.weights[:, rows])
-            for out, material in zip(lit, materials, strict=True):
-                out[:, rows] = shade_rows(both[:3], both[3:], eye, lights, material)
-        return lit
-    except ValueError:
-        pass
-    # Raise what shading all the fragments at once raises: the index of the
-    # bad one among all, not within its chunk.
-    both = mix_rows(table, frags.corners, frags.weights)
-    return [shade_rows(both[:3], both[3:], eye, lights, material) for material in materials]
+    seen = np.zeros(len(triangles.face), dtype=bool)
+    seen[frags.triangle] = True
+    faces, back_index = np.unique(triangles.face[seen], return_inverse=True)
+    centroids = scene.world[scene.faces[faces]].mean(axis=1)
+    colours = []
+    for m in materials:
+        at_faces = shade_rows(centroids.T, scene.normals[faces].T, scene.eye, scene.lights, m)
+        at_triangles = np.zeros((3, len(seen)))
+        at_triangles[:, seen] = at_faces[:, back_index]
+        colours.append(at_triangles)
+    return colours
+
+
+def _per_corner(per_vertex: np.ndarray, triangles: _Triangles) -> np.ndarray:
+    """Per-vertex values (V, C) at the corners of the triangles drawn, (C, 3, T).
+
+    A vertex that clipping made blends two vertices (see :func:`clip_near`).
+    """
+    n = len(per_vertex)
+    if len(triangles.sources) > n:
+        made = _carry(per_vertex, triangles.sources[n:], triangles.t[n:])
+        per_vertex = np.concatenate([per_vertex, made])
+    return np.ascontiguousarray(per_vertex.T)[:, triangles.corners]
+
+
+def _uv_per_corner(scene: _Scene, triangles: _Triangles) -> np.ndarray:
+    """Texture coordinates at the corners of the triangles drawn, (2, 3, T).
+
+    Given per vertex (V, 2) or per face corner (F, 3, 2). A vertex made by
+    clipping blends two vertices of its parent face; their ``uv`` are looked
+    up at the parent's corners that hold them.
+    """
+    if scene.uv.ndim == 2:
+        return _per_corner(scene.uv, triangles)
+    # A mirroring model matrix reversed the faces (see _to_world): their corners too.
+    per_face_corner = scene.uv[:, ::-1] if scene.mirrored else scene.uv
+    sources = triangles.sources[triangles.corners]  # (3, T, 2) vertex indices
+    face = triangles.face
+    slot = np.argmax(scene.faces[face][None, :, None, :] == sources[..., None], axis=-1)
+    values = per_face_corner[face[None, :, None], slot]  # (3, T, 2, 2): corner, triangle, source
+    t = triangles.t[triangles.corners][..., None]
+    blended = values[:, :, 0] + t * (values[:, :, 1] - values[:, :, 0])  # (3, T, 2)
+    return np.ascontiguousarray(blended.transpose(2, 0, 1))
+
+
+def _screen_planes(values: np.ndarray, triangles: _Triangles) -> np.ndarray:
+    """The planes over the screen of ``value / w`` and ``1 / w`` for per-corner values (C, 3, T).
+
+    Each plane is its value at corner 0 and its gradient ``(d/dx, d/dy)`` in
+    window coordinates: what stepping along a span adds per pixel, and from
+    one scan line to the next. Returned as one row per triangle, (T, 3 (C +
+    1)): the C + 1 values at corner 0 (the last one ``1 / w``), then their
+    d/dx, then their d/dy, so that a fragment's plane is one row to gather.
+    """
+    q = np.concatenate([values * triangles.inverse_w, triangles.inverse_w[None]])
+    x, y = triangles.x, triangles.y
+    e1x, e1y, e2x, e2y = x[1] - x[0], y[1] - y[0], x[2] - x[0], y[2] - y[0]
+    inverse = 1.0 / twice_area(x[0], y[0], x[1], y[1], x[2], y[2])
+    d1, d2 = q[:, 1] - q[:, 0], q[:, 2] - q[:, 0]
+    ddx, ddy = (d1 * e2y - d2 * e1y) * inverse, (d2 * e1x - d1 * e2x) * inverse
+    return np.ascontiguousarray(np.concatenate([q[:, 0], ddx, ddy]).T)
+
+
+def _at_fragments(
+    planes: np.ndarray, triangles: _Triangles, pixel: np.ndarray, tri: np.ndarray, width: int
+) -> np.ndarray:
+    """Perspective-correct values (C, K) at fragments, from :func:`_screen_planes`.
+
+    ``value / w`` and ``1 / w`` are affine on the screen, so each is its
+    value at the triangle's corner 0 plus its gradient times the offset from
+    that corner; their quotient is the value (OpenGL's interpolation).
+    """
+    count = planes.shape[1] // 3
+    plane = np.take(planes, tri, axis=0).T  # (3 (C + 1), K)
+    py, px = np.divmod(pixel, width)
+    dx = px - np.take(triangles.x[0], tri)
+    dy = py - np.take(triangles.y[0], tri)
+    # (order="C": rows of the result contiguous, not strided like those of the gathered planes)
+    values = np.multiply(plane[count : 2 * count], dx, order="C")
+    values += plane[2 * count :] * dy
+    values += plane[:count]
+    values[:-1] *= 1.0 / values[-1]
+    return values[:-1]
