@@ -1,7 +1,8 @@
 """Texture mapping and the other mappings: bump, displacement, environment, light maps.
 
 The lecture's order: texture coordinates from an intermediate surface
-(cylinder, sphere), sampling a texture (nearest, bilinear), the aliasing
+(cylinder, sphere), interpolating them under perspective (the 1/w
+correction), sampling a texture (nearest, bilinear), the aliasing
 problem and its fix (mipmaps, trilinear sampling), then the mappings that
 alter something other than the colour: bump maps (normals), displacement maps
 (geometry), environment maps (reflections), billboards and light maps.
@@ -45,6 +46,7 @@ __all__ = [
     "WRAPS",
     "cylindrical_uv",
     "spherical_uv",
+    "perspective_weights",
     "sample_nearest",
     "sample_bilinear",
     "mipmaps",
@@ -144,6 +146,79 @@ def spherical_uv(points: ArrayLike) -> np.ndarray:
     u = np.where(theta >= 2 * np.pi, 0.0, theta) / (2 * np.pi)
     v = 1.0 - np.arccos(np.clip(d[:, 2], -1.0, 1.0)) / np.pi
     return np.stack([u, v], axis=1)
+
+
+# --------------------------------------------------------------------------
+# Interpolating texture coordinates under perspective
+# --------------------------------------------------------------------------
+
+
+def perspective_weights(bary: ArrayLike, w: ArrayLike) -> np.ndarray:
+    """The barycentric weights on the triangle of a pixel's weights on the screen (1/w correction).
+
+    A rasterizer finds each pixel's weights ``bary`` on the **screen**.
+    Under a perspective projection they are not the weights of the point the
+    pixel shows on the 3D triangle: the divide by ``w`` squeezes the far part
+    of the triangle, so equal steps on the screen are unequal steps on the
+    triangle. What stays affine on the screen is ``attribute / w`` and
+    ``1 / w``; interpolating both and dividing gives the triangle's weights
+
+        weights_i = (bary_i / w_i) / sum_j (bary_j / w_j),
+
+    with ``w_i`` the clip-space ``w`` of corner ``i`` (its distance in front
+    of the eye, ``-z`` in eye space, for :func:`graphics.camera.perspective`).
+    Feed these, not ``bary``, to :func:`graphics.shading.interpolate` for
+    texture coordinates, colours and normals. With all ``w`` equal (an
+    orthographic camera) they are ``bary`` itself. Window depth is the one
+    value that is affine on the screen and takes ``bary`` as it is.
+
+    Parameters
+    ----------
+    bary : array_like, shape (3,) or (N, 3)
+        Screen-space barycentric weights of one point or of N points.
+    w : array_like, shape (3,) or (N, 3)
+        Clip-space ``w`` of the triangle's three corners (one triangle for
+        all points, or one per point); each must be positive (in front of
+        the eye, after clipping at the near plane).
+
+    Returns
+    -------
+    numpy.ndarray, shape of ``bary``
+        The perspective-correct weights; they sum to 1 wherever ``bary``
+        does.
+
+    Raises
+    ------
+    ValueError
+        If a shape is wrong, a ``w`` is not positive, or a point's
+        interpolated ``1 / w`` is not positive (its weights put it at or
+        behind the eye).
+
+    Examples
+    --------
+    Halfway along the screen between a near corner (w = 1) and a far one
+    (w = 3) lies the point a quarter of the way along the edge in 3D:
+
+    >>> perspective_weights([0.5, 0.5, 0.0], [1.0, 3.0, 2.0])
+    array([0.75, 0.25, 0.  ])
+    >>> perspective_weights([0.2, 0.3, 0.5], [2.0, 2.0, 2.0])
+    array([0.2, 0.3, 0.5])
+    """
+    b = check_array(bary, "bary", [(3,), ("N", 3)])
+    corners = check_array(w, "w", [(3,), b.shape] if b.ndim == 2 else (3,))
+    if np.any(corners <= 0):
+        raise ValueError(
+            "w must be positive (the corners' clip-space w, in front of the eye); "
+            f"got {corners.tolist() if corners.size <= 6 else 'a value <= 0'}"
+        )
+    scaled = b / corners
+    inverse_w = scaled.sum(axis=-1, keepdims=True)
+    if np.any(inverse_w <= 0):
+        raise ValueError(
+            "bary must put each point in front of the eye (its interpolated 1/w > 0); "
+            "got weights whose 1/w is <= 0"
+        )
+    return scaled / inverse_w
 
 
 # --------------------------------------------------------------------------

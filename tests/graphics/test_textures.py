@@ -8,6 +8,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from skimage.transform import warp
 
+from graphics import camera, textures
 from graphics.textures import (
     apply_light_map,
     billboard,
@@ -539,3 +540,50 @@ def test_apply_light_map_rejects_bad_input():
         apply_light_map(np.ones((2, 2)), -np.ones((2, 2)))
     with pytest.raises(ValueError, match=r"albedo must lie in \[0, 1\]"):
         apply_light_map(np.full((2, 2), 2.0), np.ones((2, 2)))
+
+
+# --- perspective_weights ----------------------------------------------------------
+
+
+def _screen_weights(p, a, b, c):
+    """Barycentric weights of 2D points p (N, 2) in the triangle a, b, c, solved directly."""
+    m = np.array([[a[0] - c[0], b[0] - c[0]], [a[1] - c[1], b[1] - c[1]]])
+    ab = np.linalg.solve(m, (p - c).T).T
+    return np.column_stack([ab, 1 - ab.sum(axis=1)])
+
+
+def test_perspective_weights_recover_the_weights_on_the_3d_triangle():
+    rng = np.random.default_rng(4)
+    projection = camera.perspective(np.radians(60), 1.0, 0.5, 50.0)
+    corners = np.array([[-1.0, -1.0, -1.0], [2.0, -0.5, -12.0], [0.0, 1.5, -4.0]])
+    clip = np.column_stack([corners, np.ones(3)]) @ projection.T
+    w = clip[:, 3]
+    screen = clip[:, :2] / w[:, None]
+    truth = rng.dirichlet([1.0, 1.0, 1.0], 200)  # points on the 3D triangle
+    points = np.column_stack([truth @ corners, np.ones(200)]) @ projection.T
+    on_screen = points[:, :2] / points[:, 3:]
+    bary = _screen_weights(on_screen, *screen)
+    assert not np.allclose(bary, truth, atol=1e-2)  # screen weights are the wrong ones
+    np.testing.assert_allclose(textures.perspective_weights(bary, w), truth, atol=1e-9)
+    one = textures.perspective_weights(bary[0], w)
+    assert one.shape == (3,)
+    np.testing.assert_allclose(one, truth[0], atol=1e-9)
+
+
+def test_perspective_weights_are_the_screen_weights_when_every_w_is_equal():
+    bary = np.random.default_rng(5).dirichlet([1.0, 1.0, 1.0], 10)
+    np.testing.assert_allclose(textures.perspective_weights(bary, [3.0, 3.0, 3.0]), bary)
+    per_point = textures.perspective_weights(bary, np.full((10, 3), 0.5))
+    np.testing.assert_allclose(per_point, bary)
+    assert per_point.dtype == np.float64
+
+
+def test_perspective_weights_check_their_arguments():
+    with pytest.raises(ValueError, match=r"w must be positive .*got \[1.0, 0.0, 2.0\]"):
+        textures.perspective_weights([0.5, 0.5, 0.0], [1.0, 0.0, 2.0])
+    with pytest.raises(ValueError, match=r"bary must have shape \(3,\) or \(N, 3\); got \(2,\)"):
+        textures.perspective_weights([0.5, 0.5], [1.0, 1.0, 1.0])
+    with pytest.raises(ValueError, match=r"w must have shape \(3,\) or \(2, 3\); got \(2, 2\)"):
+        textures.perspective_weights([[1, 0, 0], [0, 1, 0]], [[1, 1], [1, 1]])
+    with pytest.raises(ValueError, match=r"bary must put each point in front of the eye"):
+        textures.perspective_weights([3.0, -3.0, 1.0], [1.0, 0.1, 5.0])
