@@ -797,9 +797,9 @@ def _screen_planes(values: np.ndarray, triangles: _Triangles) -> np.ndarray:
 
     Each plane is its value at corner 0 and its gradient ``(d/dx, d/dy)`` in
     window coordinates: what stepping along a span adds per pixel, and from
-    one scan line to the next. Returned as one row per triangle, (T, 3 (C +
-    1)): the C + 1 values at corner 0 (the last one ``1 / w``), then their
-    d/dx, then their d/dy, so that a fragment's plane is one row to gather.
+    one scan line to the next. Returned as rows (3 (C + 1), T): the C + 1
+    values at corner 0 (the last one ``1 / w``), then their d/dx, then their
+    d/dy.
     """
     q = np.concatenate([values * triangles.inverse_w, triangles.inverse_w[None]])
     x, y = triangles.x, triangles.y
@@ -807,7 +807,7 @@ def _screen_planes(values: np.ndarray, triangles: _Triangles) -> np.ndarray:
     inverse = 1.0 / twice_area(x[0], y[0], x[1], y[1], x[2], y[2])
     d1, d2 = q[:, 1] - q[:, 0], q[:, 2] - q[:, 0]
     ddx, ddy = (d1 * e2y - d2 * e1y) * inverse, (d2 * e1x - d1 * e2x) * inverse
-    return np.ascontiguousarray(np.concatenate([q[:, 0], ddx, ddy]).T)
+    return np.concatenate([q[:, 0], ddx, ddy])
 
 
 def _at_fragments(
@@ -819,13 +819,12 @@ def _at_fragments(
     value at the triangle's corner 0 plus its gradient times the offset from
     that corner; their quotient is the value (OpenGL's interpolation).
     """
-    count = planes.shape[1] // 3
-    plane = np.take(planes, tri, axis=0).T  # (3 (C + 1), K)
+    count = len(planes) // 3
+    plane = np.take(planes, tri, axis=1)  # (3 (C + 1), K)
     py, px = np.divmod(pixel, width)
     dx = px - np.take(triangles.x[0], tri)
     dy = py - np.take(triangles.y[0], tri)
-    # (order="C": rows of the result contiguous, not strided like those of the gathered planes)
-    values = np.multiply(plane[count : 2 * count], dx, order="C")
+    values = plane[count : 2 * count] * dx
     values += plane[2 * count :] * dy
     values += plane[:count]
     values[:-1] *= 1.0 / values[-1]
