@@ -17,7 +17,15 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["twice_area", "barycentric_weights", "dot_rows", "dot_columns", "mix", "mix_rows"]
+__all__ = [
+    "twice_area",
+    "barycentric_weights",
+    "dot_rows",
+    "dot_columns",
+    "cross_columns",
+    "mix",
+    "mix_rows",
+]
 
 
 def twice_area(
@@ -88,6 +96,23 @@ def dot_columns(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     array([6.])
     """
     return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+
+
+def cross_columns(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Cross products of the columns of two component-row arrays (3, N) -> (3, N).
+
+    Examples
+    --------
+    >>> cross_columns(np.array([[1.0], [0.0], [0.0]]), np.array([[0.0], [1.0], [0.0]]))
+    array([[0.],
+           [0.],
+           [1.]])
+    """
+    out = np.empty(np.broadcast_shapes(a.shape, b.shape))
+    out[0] = a[1] * b[2] - a[2] * b[1]
+    out[1] = a[2] * b[0] - a[0] * b[2]
+    out[2] = a[0] * b[1] - a[1] * b[0]
+    return out
 
 
 def mix(weights: np.ndarray, values: np.ndarray) -> np.ndarray:

@@ -78,7 +78,7 @@ from graphics._checks import (
     check_vector,
     is_zero_area,
 )
-from graphics._geometry import dot_columns, twice_area
+from graphics._geometry import cross_columns, dot_columns, twice_area
 from graphics.camera import ndc_to_pixel
 from graphics.illumination import Light, Material, check_lighting, shade_rows
 from graphics.rasterization import fill_triangles_rows
@@ -475,7 +475,7 @@ def _to_world(
     corners = np.ascontiguousarray(f.T)
     a = np.take(rows, corners[0], axis=1)
     e1, e2 = np.take(rows, corners[1], axis=1) - a, np.take(rows, corners[2], axis=1) - a
-    cross = e1[[1, 2, 0]] * e2[[2, 0, 1]] - e1[[2, 0, 1]] * e2[[1, 2, 0]]
+    cross = cross_columns(e1, e2)
     flat = is_zero_area(
         np.sqrt(dot_columns(cross, cross)), dot_columns(e1, e1) + dot_columns(e2, e2)
     )
