@@ -923,7 +923,7 @@ def halftone(gray: ArrayLike, cell: int = 3) -> np.ndarray:
 
     Returns
     -------
-    numpy.ndarray, shape (H * cell, W * cell)
+    numpy.ndarray of float64, shape (H * cell, W * cell)
         A binary image: 0.0 black, 1.0 white.
 
     Raises

@@ -51,8 +51,10 @@ __all__ = [
     "bsp_build",
     "BackToFront",
     "bsp_back_to_front",
+    "bsp_order",
     "zbuffer",
     "scanline_render",
+    "scanline_spans",
 ]
 
 
@@ -495,6 +497,49 @@ def bsp_back_to_front(
     return BackToFront([node.polygon for node in ordered], sources)
 
 
+def bsp_order(polygons: Sequence[ArrayLike], eye: ArrayLike) -> tuple[list[np.ndarray], np.ndarray]:
+    """The polygons' pieces back to front from ``eye``: :func:`bsp_build`, then the traversal.
+
+    The BSP tree as plain data: what :func:`bsp_back_to_front` gives for the
+    tree :func:`bsp_build` makes of ``polygons``, as a plain pair, so that it
+    can be graded and compared without the tree.
+
+    Parameters
+    ----------
+    polygons : sequence of array_like, each shape (2, 2) or (k, 3)
+        As for :func:`bsp_build`.
+    eye : array_like, shape (2,) or (3,)
+        The viewpoint, in the polygons' dimension.
+
+    Returns
+    -------
+    pieces : list of numpy.ndarray of float64
+        The (split) polygons, farthest first; a piece of a segment has shape
+        (2, 2), one of a 3D polygon (k', 3).
+    sources : numpy.ndarray of int64, shape (M,)
+        The index of the input polygon each piece came from.
+
+    Raises
+    ------
+    ValueError
+        As :func:`bsp_build` and :func:`bsp_back_to_front`.
+
+    Examples
+    --------
+    The vertical segment cuts the horizontal one; from the right, the left
+    half is farthest:
+
+    >>> pieces, sources = bsp_order([[[0, -1], [0, 1]], [[-2, 0], [2, 0]]], [5, 0.5])
+    >>> sources
+    array([1, 0, 1])
+    >>> pieces[0]
+    array([[-2.,  0.],
+           [ 0.,  0.]])
+    """
+    ordered = bsp_back_to_front(bsp_build(polygons), eye)
+    return list(ordered.polygons), ordered.sources
+
+
 # --------------------------------------------------------------------------
 # Z-buffer
 # --------------------------------------------------------------------------
@@ -693,3 +738,84 @@ def scanline_render(triangles: ArrayLike, colors: ArrayLike, width: int, height:
             )
             image[y, xs] = _pixel_colors(colors, t, w)
     return image
+
+
+def scanline_spans(triangles: ArrayLike, y: int, width: int) -> np.ndarray:
+    """The visible pieces of one scan line, as the scan-line method finds them.
+
+    What :func:`scanline_render` decides on scan line ``y``: the active
+    edges (those with ``y_low <= y < y_high``) give each triangle present
+    its span ``[x_left, x_right]``; all span ends, hidden ones included,
+    sorted, cut the line into pieces; a piece covers the pixels
+    ``ceil(lo) .. ceil(hi) - 1`` (clamped to ``[0, width]``), and the
+    nearest of the triangles that span it, by their depth at the piece's
+    middle ``((lo + hi) / 2, y)``, wins the whole piece (on equal depths the
+    lower index). Pieces are not merged, even where one triangle wins two in
+    a row: each is one depth comparison. Triangles of zero area are skipped.
+
+    Parameters
+    ----------
+    triangles : array_like, shape (N, 3, 3)
+        Triangles in window coordinates ``(x, y, depth)``.
+    y : int
+        The scan line (pixel row).
+    width : int
+        Image width, at least 1.
+
+    Returns
+    -------
+    numpy.ndarray of int64, shape (K, 3)
+        One row ``(start, end, triangle)`` per piece that holds pixels and
+        is covered, from left to right: pixels ``start <= x < end`` show
+        triangle ``triangle``. ``K`` may be 0.
+
+    Raises
+    ------
+    ValueError
+        If ``triangles`` has the wrong shape or values, or ``y`` or
+        ``width`` is not a valid integer.
+
+    Examples
+    --------
+    Triangle 1, nearer, covers the right part of triangle 0 on scan line 1;
+    triangle 0's hidden right end still cuts triangle 1's span:
+
+    >>> tris = [[[0.5, 0.5, 0.5], [6.5, 0.5, 0.5], [0.5, 6.5, 0.5]],
+    ...         [[2.5, 0.5, 0.2], [7.5, 0.5, 0.2], [7.5, 6.5, 0.2]]]
+    >>> scanline_spans(tris, 1, 8)
+    array([[1, 3, 0],
+           [3, 6, 1],
+           [6, 8, 1]])
+    """
+    triangles = _check_triangles(triangles)
+    y = check_int(y, "y")
+    width = check_int(width, "width", low=1)
+    flat = is_zero_area_triangle(triangles[:, 0, :2], triangles[:, 1, :2], triangles[:, 2, :2])
+    tri, left, right = [], [], []
+    for t in np.flatnonzero(~flat):
+        table = edge_table(triangles[t, :, :2])
+        active = (table.y_low <= y) & (y < table.y_high)
+        if np.count_nonzero(active) == 2:  # the half-open rule: two edges or none
+            x = np.sort(table.crossings(np.float64(y), active))
+            tri.append(t)
+            left.append(x[0])
+            right.append(x[1])
+    if not tri:
+        return np.empty((0, 3), dtype=np.int64)
+    tri, left, right = np.array(tri), np.array(left), np.array(right)
+    events = np.unique(np.concatenate([left, right]))
+    lo, hi = events[:-1], events[1:]
+    start = np.clip(np.ceil(lo), 0, width).astype(np.int64)
+    end = np.clip(np.ceil(hi), 0, width).astype(np.int64)
+    keep = start < end
+    lo, hi, start, end = lo[keep], hi[keep], start[keep], end[keep]
+    present = (left[None, :] <= lo[:, None]) & (right[None, :] >= hi[:, None])
+    middle = (lo + hi) / 2
+    depth = np.full(present.shape, np.inf)
+    for k, t in enumerate(tri):
+        verts = triangles[t]
+        w = barycentric_weights(verts[0], verts[1], verts[2], middle, np.full_like(middle, y))
+        depth[:, k] = np.where(present[:, k], mix(w, verts[:, 2:3])[:, 0], np.inf)
+    covered = present.any(axis=1)
+    winner = tri[np.argmin(depth, axis=1)]
+    return np.column_stack([start, end, winner])[covered].astype(np.int64)

@@ -135,6 +135,21 @@ def test_everything_returned_is_an_ndarray_of_the_stated_dtype(call, dtype):
     assert result.dtype == dtype
 
 
+def test_one_value_by_its_nature_is_a_python_value():
+    from graphics import picking, polygons
+
+    triangles = np.array([[[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]])
+    down = np.array([0.0, 0.0, -1.0])
+    hit = picking.pick(np.array([0.25, 0.25, 1.0]), down, triangles)
+    assert type(hit) is tuple and type(hit[0]) is int and type(hit[1]) is float
+    assert hit == (0, 1.0)
+    assert picking.pick(np.array([5.0, 5.0, 1.0]), down, triangles) == (None, np.inf)
+    assert type(polygons.ccw([0, 0], [1, 0], [0, 1])) is float
+    assert type(polygons.polygon_area([[0, 0], [1, 0], [0, 1]])) is float
+    assert type(transforms.transform_kind(np.eye(3))) is str
+    assert rasterization.clip_line(0, 2, 3, 2, -1, -1, 1, 1) is None
+
+
 def test_bad_input_names_the_argument():
     with pytest.raises(ValueError, match=r"eye must have shape \(3,\); got \(2,\)"):
         camera.look_at((0.0, 0.0), (0.0, 0.0, 0.0), (0.0, 1.0, 0.0))

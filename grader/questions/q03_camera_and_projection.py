@@ -8,8 +8,12 @@ Graded (points): ``look_at`` (3), ``perspective`` (3), ``orthographic`` (2),
 non-zero common factor (k·M is the same projection as M);
 ``pixel_to_ndc`` and ``ndc_to_pixel`` return a pair
 ``(x, y)``: two numbers for scalar input, two float arrays for array input.
-``look_at`` must raise ``ValueError`` when ``up`` is parallel to the gaze and
-``perspective`` when ``near == far`` (one case each).
+``look_at`` must raise ``ValueError`` when ``up`` is parallel to the gaze (one
+case), ``perspective`` when ``near == far``, when ``near <= 0`` (with
+``near = 0`` every depth maps to z_ndc = 1, so the depth test sees nothing;
+with ``near < 0`` the frustum reaches behind the eye, where ``w = -z`` is
+negative and the division mirrors the points) and when ``fovy`` is outside
+(0, π) (one case each, three of nine).
 """
 
 from __future__ import annotations
@@ -107,6 +111,13 @@ def test_look_at_rejects_parallel_up(submission, eye, center, up):
             _hidden(13).uniform(3.0, 60.0),
             id="random",
         ),
+        pytest.param(
+            _hidden(19).uniform(0.3, 2.5),
+            _hidden(20).uniform(0.5, 2.0),
+            _hidden(21).uniform(0.01, 0.1),
+            _hidden(22).uniform(100.0, 1000.0),
+            id="random, deep",
+        ),
     ],
 )
 def test_perspective(submission, fovy, aspect, near, far):
@@ -117,7 +128,12 @@ def test_perspective(submission, fovy, aspect, near, far):
 
 @question("perspective", points=3)
 @pytest.mark.parametrize(
-    "fovy, aspect, near, far", [pytest.param(1.0, 1.0, 2.0, 2.0, id="near == far")]
+    "fovy, aspect, near, far",
+    [
+        pytest.param(1.0, 1.0, 2.0, 2.0, id="near == far"),
+        pytest.param(1.0, 1.0, -1.0, 10.0, id="near behind the eye"),
+        pytest.param(np.pi, 1.0, 1.0, 10.0, id="fovy = pi"),
+    ],
 )
 def test_perspective_rejects(submission, fovy, aspect, near, far):
     assert_raises(submission.perspective, fovy, aspect, near, far)

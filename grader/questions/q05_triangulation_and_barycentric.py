@@ -13,6 +13,13 @@ Graded (points): ``ccw`` (2), ``polygon_area`` (2), ``point_in_triangle``
   n − 2 counter-clockwise triangles of the polygon's own indices that tile it
   (:func:`grader.compare.assert_valid_triangulation`), whatever the input's
   orientation; zero-area triangles along collinear vertices are allowed.
+  The last case, a thin horseshoe of ``HORSESHOE_N`` = 2000 vertices whose
+  only ears are at its two ends, tells the O(n²) method from the O(n³) one
+  by the grader's 10 s limit per call (CPU time): measured on these
+  machines, the solution's O(n²) ear clipping takes 0.75 s on it, and the
+  notebook's ``triangulate_naive`` (or ``graphics.polygons.triangulate_naive``)
+  about a minute, since each of its n clips first tests about n/4 vertices
+  that are no ears, each against all n vertices.
 - ``barycentric``, ``barycentric_cramer``: (α, β, γ) within ``ATOL``, negative
   outside the triangle; both must raise ``ValueError`` for a zero-area
   triangle (one case of seven).
@@ -168,6 +175,25 @@ def test_point_in_triangle(submission, p, a, b, c):
     assert_bool_equal(submission.point_in_triangle(p, a, b, c), ref.point_in_triangle(p, a, b, c))
 
 
+HORSESHOE_N = 2000
+
+
+def _horseshoe(seed: int, n: int) -> np.ndarray:
+    """A thin arc of n vertices, listed from the middle of its outer side, moved at random.
+
+    Every outer vertex is convex but no ear (the inner vertex beside it pokes
+    into its triangle): the only ears are at the two ends.
+    """
+    t = np.linspace(0, np.radians(300), n // 2)
+    thickness = (1 - np.cos(t[1] - t[0])) / 2
+    outer = np.column_stack([np.cos(t), np.sin(t)])
+    ring = np.roll(np.vstack([outer, (1 - thickness) * outer[::-1]]), -(n // 4), axis=0)
+    rng = _hidden(seed)
+    angle = rng.uniform(0, 2 * np.pi)
+    turn = np.array([[np.cos(angle), -np.sin(angle)], [np.sin(angle), np.cos(angle)]])
+    return rng.uniform(1, 10) * ring @ turn.T + rng.uniform(-10, 10, 2)
+
+
 @question("triangulate", points=5)
 @pytest.mark.parametrize(
     "polygon",
@@ -181,6 +207,8 @@ def test_point_in_triangle(submission, p, a, b, c):
         pytest.param(SPIRAL, id="spiral"),
         pytest.param(_star(5, 12), id="random star 12"),
         pytest.param(_star(6, 40)[::-1].copy(), id="random clockwise star 40"),
+        # Last: a timeout fails the question's remaining cases at once.
+        pytest.param(_horseshoe(13, HORSESHOE_N), id="horseshoe 2000 (time)"),
     ],
 )
 def test_triangulate(submission, polygon):

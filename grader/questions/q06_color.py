@@ -2,11 +2,10 @@
 
 Graded (points): ``intensity_levels`` (1), ``gamma_encode`` (1),
 ``gamma_decode`` (1), ``rgb_to_hsv`` (3), ``hsv_to_rgb`` (3), ``lerp_hsv``
-(2), ``to_gray`` (1), ``quantize`` (1), ``nearest_palette`` (2), ``to_uint8``
-(1), ``pack_rgba`` (1), ``alpha_over`` (2), ``bayer_matrix`` (2),
-``dither_ordered`` (2), ``dither_floyd_steinberg`` (3), ``halftone`` (2).
-Not graded: ``median_cut`` (its palette depends on tie and ordering
-conventions a learner's valid version need not share), ``apply_palette``,
+(2), ``to_gray`` (1), ``quantize`` (1), ``nearest_palette`` (2),
+``apply_palette`` (1), ``median_cut`` (2), ``to_uint8`` (1), ``pack_rgba``
+(1), ``alpha_over`` (2), ``bayer_matrix`` (2), ``dither_ordered`` (2),
+``dither_floyd_steinberg`` (3), ``halftone`` (2). Not graded:
 ``from_uint8``, ``unpack_rgba`` (one-line inverses).
 
 - Colours, intensities and HSV within ``COLOR_ATOL`` = 1e-6 (h in degrees,
@@ -15,6 +14,17 @@ conventions a learner's valid version need not share), ``apply_palette``,
   endpoints).
 - Integer answers exactly: ``nearest_palette`` (int indices), ``to_uint8``
   (uint8), ``pack_rgba`` (uint32 0xRRGGBBAA), ``bayer_matrix`` (int).
+  ``to_uint8`` and ``pack_rgba`` must raise ``ValueError`` for a value
+  outside [0, 1] (a code would wrap around silently), ``apply_palette`` for
+  an index outside [0, K) (a negative one would silently count from the end).
+- ``apply_palette``: the looked-up colours within ``COLOR_ATOL``.
+- ``median_cut`` is graded by what median cut promises, not by the
+  reference's box order or tie rules (:func:`assert_median_cut`): a float
+  (m, 3) palette of distinct colours, ``m = min(n, distinct colours of the
+  image)``, inside the image's colour range, exactly the image's colours
+  when it has at most n, and an image quantized to it (nearest colour) no
+  worse than ``MEDIAN_CUT_SLACK`` = 1.5 times the reference palette's mean
+  squared error.
 - Dithered images are pictures (an :class:`~grader.compare.ImageMismatch`
   shows them): ``dither_ordered`` and ``dither_floyd_steinberg`` must equal
   the reference pixel for pixel (random inputs never sit on a threshold).
@@ -35,6 +45,7 @@ from grader.compare import (
     assert_close,
     assert_equal_int,
     assert_image_close,
+    assert_raises,
 )
 from grader.plugin import public, question
 from grader.questions import COLOR_ATOL
@@ -256,6 +267,109 @@ def test_nearest_palette(submission, image, palette):
     )
 
 
+@question("apply_palette", points=1)
+@pytest.mark.parametrize(
+    "indices, palette",
+    [
+        public(np.array([[0, 1], [1, 0]]), PALETTE[:2], id="2 x 2"),
+        pytest.param(np.array([3, 0, 2, 2, 1]), PALETTE, id="a row"),
+        pytest.param(
+            _hidden(40).integers(0, 16, (5, 7)), _hidden(41).uniform(0, 1, (16, 3)), id="random"
+        ),
+        pytest.param(np.array(2), PALETTE, id="one index"),
+    ],
+)
+def test_apply_palette(submission, indices, palette):
+    _close(submission.apply_palette(indices, palette), ref.apply_palette(indices, palette))
+
+
+@question("apply_palette", points=1)
+@pytest.mark.parametrize(
+    "indices, palette", [pytest.param(np.array([0, -1, 2]), PALETTE, id="negative index")]
+)
+def test_apply_palette_rejects(submission, indices, palette):
+    assert_raises(submission.apply_palette, indices, palette)
+
+
+MEDIAN_CUT_SLACK = 1.5
+
+
+def _quantization_error(image: np.ndarray, palette: np.ndarray) -> float:
+    pixels = image.reshape(-1, 3)
+    return float(np.mean(((pixels - palette[ref.nearest_palette(pixels, palette)]) ** 2).sum(1)))
+
+
+def assert_median_cut(got, expected, image, n):
+    """What a median-cut palette promises, whatever its box order and tie rules."""
+    __tracebackhide__ = True
+    pixels = np.asarray(image, dtype=float).reshape(-1, 3)
+    distinct = np.unique(pixels, axis=0)
+    m = min(n, len(distinct))
+    # Type, float dtype, shape (m, 3) and finiteness; the values are checked below.
+    assert_close(got, expected, atol=np.inf, shape=(m, 3))
+    if len(np.unique(got, axis=0)) < m:
+        raise Mismatch(
+            f"expected {m} distinct colours, got a repeated one", expected=expected, got=got
+        )
+    low, high = pixels.min(axis=0), pixels.max(axis=0)
+    outside = np.flatnonzero(np.any((got < low - 1e-12) | (got > high + 1e-12), axis=1))
+    if len(outside):
+        k = int(outside[0])
+        raise Mismatch(
+            f"colour {k}, {np.round(got[k], 4).tolist()}, lies outside the image's colour range "
+            f"{np.round(low, 4).tolist()} .. {np.round(high, 4).tolist()}",
+            expected=expected,
+            got=got,
+        )
+    if len(distinct) <= n:
+        missing = [c for c in distinct if not np.any(np.all(np.abs(got - c) <= 1e-9, axis=1))]
+        if missing:
+            raise Mismatch(
+                f"the image has only {len(distinct)} colours, which must be the palette; "
+                f"{np.round(missing[0], 4).tolist()} is missing",
+                expected=expected,
+                got=got,
+            )
+        return
+    error, best = _quantization_error(pixels, got), _quantization_error(pixels, expected)
+    if error > MEDIAN_CUT_SLACK * best + 1e-12:
+        raise Mismatch(
+            f"the image quantized to this palette has a mean squared error of {error:.4g}, "
+            f"more than {MEDIAN_CUT_SLACK} times median cut's {best:.4g}",
+            expected=expected,
+            got=got,
+        )
+
+
+def _clusters(seed: int, k: int, count: int) -> np.ndarray:
+    """Pixels around k random colours, shuffled: an image with k colour clusters."""
+    rng = _hidden(seed)
+    centres = rng.uniform(0.1, 0.9, (k, 3))
+    pixels = centres[rng.integers(0, k, count)] + rng.normal(0, 0.04, (count, 3))
+    return np.clip(pixels, 0.0, 1.0)
+
+
+@question("median_cut", points=2)
+@pytest.mark.parametrize(
+    "image, n",
+    [
+        public(
+            np.array([[0.0, 0.0, 0.0], [0.1, 0.0, 0.0], [0.9, 1.0, 1.0], [1.0, 1.0, 1.0]]),
+            2,
+            id="two pairs",
+        ),
+        pytest.param(PALETTE[[0, 1, 1, 2, 3, 3, 3]], 8, id="fewer colours than n"),
+        pytest.param(np.full((3, 3, 3), 0.25), 4, id="one colour"),
+        pytest.param(_hidden(42).uniform(0, 1, (6, 6, 3)), 1, id="n = 1"),
+        pytest.param(_clusters(43, 5, 400), 5, id="5 clusters"),
+        pytest.param(_hidden(44).uniform(0, 1, (16, 12, 3)), 16, id="random image"),
+        pytest.param(_clusters(45, 12, 600).reshape(20, 30, 3), 7, id="12 clusters, 7 colours"),
+    ],
+)
+def test_median_cut(submission, image, n):
+    assert_median_cut(submission.median_cut(image, n), ref.median_cut(image, n), image, n)
+
+
 @question("to_uint8", points=1)
 @pytest.mark.parametrize(
     "rgb",
@@ -272,6 +386,12 @@ def test_to_uint8(submission, rgb):
         raise Mismatch(f"expected dtype uint8, got {got.dtype}", expected=expected, got=got)
 
 
+@question("to_uint8", points=1)
+@pytest.mark.parametrize("rgb", [pytest.param(np.array([0.5, 1.2, 0.0]), id="above 1")])
+def test_to_uint8_rejects(submission, rgb):
+    assert_raises(submission.to_uint8, rgb)
+
+
 @question("pack_rgba", points=1)
 @pytest.mark.parametrize(
     "rgba",
@@ -283,6 +403,12 @@ def test_to_uint8(submission, rgb):
 )
 def test_pack_rgba(submission, rgba):
     assert_equal_int(submission.pack_rgba(rgba), ref.pack_rgba(rgba))
+
+
+@question("pack_rgba", points=1)
+@pytest.mark.parametrize("rgba", [pytest.param(np.array([0.2, -0.1, 0.4, 1.0]), id="below 0")])
+def test_pack_rgba_rejects(submission, rgba):
+    assert_raises(submission.pack_rgba, rgba)
 
 
 @question("alpha_over", points=2)

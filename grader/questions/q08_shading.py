@@ -10,7 +10,8 @@ vectors, a few arithmetic steps); ``backface_mask`` exactly (a bool mask).
 ``"plane_fit"`` is not graded, since which points the plane is fitted to
 (with or without the vertex itself) is a convention the contract leaves open.
 ``face_normals`` must raise ``ValueError`` for a zero-area face (one case of
-six).
+six), ``vertex_normals`` for a vertex that belongs to no face (it has no
+normal; one case of fourteen).
 """
 
 from __future__ import annotations
@@ -110,6 +111,13 @@ def test_vertex_normals_default_is_angle(submission):
     assert_close(
         submission.vertex_normals(vertices, faces), ref.vertex_normals(vertices, faces), atol=ATOL
     )
+
+
+@question("vertex_normals", points=5)
+def test_vertex_normals_rejects_a_vertex_in_no_face(submission):
+    vertices, faces = FOLD
+    unused = np.vstack([vertices, [[5.0, 5.0, 5.0]]])
+    assert_raises(submission.vertex_normals, unused, faces, "uniform")
 
 
 @question("backface_mask", points=2)

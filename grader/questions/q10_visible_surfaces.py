@@ -1,21 +1,31 @@
 """Notebook 10, visible surfaces: the questions and their cases.
 
 Graded (points): ``painters_order`` (2), ``depth_overlaps`` (3),
-``zbuffer`` (5), ``scanline_render`` (3). Not graded: ``bsp_build`` and
-``bsp_back_to_front`` (a tree does not cross to the learner's process: only
-plain data does) and ``paint`` (the demo's helper).
+``bsp_order`` (3), ``zbuffer`` (5), ``scanline_render`` (3),
+``scanline_spans`` (3). Not graded on their own: ``bsp_build`` and
+``bsp_back_to_front`` (a tree is graded through what it gives,
+``bsp_order``) and ``paint`` (the demo's helper).
 
 - ``painters_order``: exact int indices, farthest first. The scenes' z-extents
   are disjoint, so every reasonable sort key (farthest point, centroid,
   nearest point) gives the same order; the lecture leaves the key open.
 - ``depth_overlaps``: the exact (P, 2) array of pairs ``i < j``, sorted.
   Random scenes never have triangles that only touch.
+- ``bsp_order``: the pair ``(pieces, sources)`` for 2D segments and an eye:
+  the (split) segments back to front, each within ``ATOL``, and the exact
+  int sources. The tree is the lecture's, the first remaining segment always
+  the splitter, so the pieces and their order are determined.
 - ``zbuffer``: the pair ``(image, depth)``, both pictures compared with
   ``COLOR_ATOL`` = 1e-6 (``inf`` where nothing is drawn must be ``inf``);
   ``scanline_render``: the image alone. Vertices have non-integer window
   coordinates, so no pixel centre lies on an edge and the coverage rule for
-  boundary pixels is not graded; scan-line scenes have no interpenetrating
-  triangles, where the method is exact.
+  boundary pixels is not graded. Some scan-line scenes have
+  interpenetrating triangles: there the method decides once per piece, at
+  its middle, and its image differs from the z-buffer's near the
+  intersection line, so a z-buffer does not pass for a scan-line renderer.
+- ``scanline_spans``: the exact (K, 3) int rows ``(start, end, triangle)``
+  of one scan line's covered pieces, cut at every span end (hidden ones
+  included) and not merged: what only the active edges give.
 """
 
 from __future__ import annotations
@@ -26,9 +36,15 @@ import numpy as np
 import pytest
 
 from grader import hidden
-from grader.compare import assert_equal_int, assert_image_close, assert_tuple
+from grader.compare import (
+    assert_close,
+    assert_equal_int,
+    assert_image_close,
+    assert_list,
+    assert_tuple,
+)
 from grader.plugin import public, question
-from grader.questions import COLOR_ATOL
+from grader.questions import ATOL, COLOR_ATOL
 from graphics import visibility as ref
 
 NOTEBOOK = "10_visible_surfaces"
@@ -107,6 +123,58 @@ def test_depth_overlaps(submission, triangles):
     assert_equal_int(submission.depth_overlaps(triangles), expected, shape=expected.shape)
 
 
+# The notebook's five walls seen from above; the first is the root and cuts walls 2 and 4.
+WALLS = [
+    [[3.0, 5.0], [7.0, 5.5]],
+    [[1.0, 8.5], [4.0, 2.0]],
+    [[8.0, 8.5], [9.0, 7.0]],
+    [[6.0, 2.0], [6.5, 9.0]],
+    [[1.0, 1.0], [2.5, 0.5]],
+]
+
+
+def _walls(seed: int, n: int) -> list[np.ndarray]:
+    """Random segments in a 10 x 10 room, at least one unit long."""
+    rng = _hidden(seed)
+    starts = rng.uniform(0, 10, (n, 2))
+    angles = rng.uniform(0, 2 * np.pi, n)
+    lengths = rng.uniform(1.0, 5.0, n)
+    ends = starts + lengths[:, None] * np.column_stack([np.cos(angles), np.sin(angles)])
+    return [np.array([a, b]) for a, b in zip(starts, ends, strict=True)]
+
+
+def _pieces(got, expected):
+    assert_list(
+        got, expected, functools.partial(assert_close, atol=ATOL, shape=(2, 2)), what="piece"
+    )
+
+
+def _sources(got, expected):
+    assert_equal_int(got, expected, shape=expected.shape)
+
+
+@question("bsp_order", points=3)
+@pytest.mark.parametrize(
+    "segments, eye",
+    [
+        public(WALLS, np.array([9.0, 1.5]), id="five walls, eye bottom right"),
+        public(WALLS, np.array([1.0, 9.5]), id="five walls, eye top left"),
+        pytest.param(WALLS, np.array([5.0, 5.0]), id="five walls, eye in the middle"),
+        pytest.param([WALLS[0]], np.array([0.0, 0.0]), id="one wall"),
+        pytest.param(
+            [np.array(w) + 20.0 for w in WALLS[::-1]], np.array([25.0, 21.0]), id="reversed, moved"
+        ),
+        pytest.param(_walls(30, 12), _hidden(31).uniform(0, 10, 2), id="random 12"),
+        pytest.param(_walls(32, 30), _hidden(33).uniform(-5, 15, 2), id="random 30"),
+    ],
+)
+def test_bsp_order(submission, segments, eye):
+    expected = ref.bsp_order(segments, eye)
+    assert_tuple(
+        submission.bsp_order(segments, eye), expected, [_pieces, _sources], ["pieces", "sources"]
+    )
+
+
 def _window_scene(seed: int, n: int, width: int, height: int, flat: bool) -> np.ndarray:
     """Window-space triangles (x, y, depth); flat ones have one depth each (no interpenetration)."""
     rng = _hidden(seed)
@@ -169,30 +237,89 @@ def test_zbuffer(submission, triangles, colors, width, height):
     )
 
 
-@question("scanline_render", points=3)
-@pytest.mark.parametrize(
-    "triangles, colors, width, height",
+# Two triangles that pass through each other (the notebook's demo scene), and
+# three where a tilted one cuts through two flat ones.
+CROSSING = np.array(
+    [[[4, 10, 0.1], [60, 16, 0.9], [16, 60, 0.5]], [[6, 40, 0.9], [58, 6, 0.2], [52, 58, 0.5]]]
+) * 0.5 + [0.3, 0.2, 0.0]
+CROSSING_3 = np.array(
     [
-        public(TWO, TWO_COLORS, 4, 4, id="two triangles"),
-        pytest.param(
-            _window_scene(10, 6, 24, 16, flat=True),
-            _hidden(11).uniform(0, 1, (6, 3)),
-            24,
-            16,
-            id="random flat",
-        ),
-        pytest.param(
-            _window_scene(12, 5, 20, 20, flat=True),
-            _hidden(13).uniform(0, 1, (5, 3, 3)),
-            20,
-            20,
-            id="per-vertex colours",
-        ),
-    ],
+        [[1.2, 1.3, 0.2], [22.6, 2.1, 0.2], [3.4, 15.2, 0.2]],
+        [[2.1, 14.7, 0.6], [23.3, 12.2, 0.6], [12.8, 1.4, 0.6]],
+        [[0.7, 7.6, 0.0], [23.6, 6.3, 1.0], [11.9, 15.8, 0.5]],
+    ]
 )
+
+
+def _crossing_scene(seed: int, n: int, width: int, height: int) -> np.ndarray:
+    """Random window-space triangles with random depths per vertex: many interpenetrate."""
+    return _window_scene(seed, n, width, height, flat=False)
+
+
+SCANLINE_CASES = [
+    public(TWO, TWO_COLORS, 4, 4, id="two triangles"),
+    pytest.param(
+        _window_scene(10, 6, 24, 16, flat=True),
+        _hidden(11).uniform(0, 1, (6, 3)),
+        24,
+        16,
+        id="random flat",
+    ),
+    pytest.param(
+        _window_scene(12, 5, 20, 20, flat=True),
+        _hidden(13).uniform(0, 1, (5, 3, 3)),
+        20,
+        20,
+        id="per-vertex colours",
+    ),
+    pytest.param(CROSSING, TWO_COLORS, 32, 32, id="interpenetrating pair"),
+    pytest.param(CROSSING_3, np.eye(3), 24, 16, id="one cuts through two"),
+    pytest.param(
+        _crossing_scene(14, 10, 24, 16),
+        _hidden(15).uniform(0, 1, (10, 3)),
+        24,
+        16,
+        id="random, interpenetrating",
+    ),
+]
+
+
+@question("scanline_render", points=3)
+@pytest.mark.parametrize("triangles, colors, width, height", SCANLINE_CASES)
 def test_scanline_render(submission, triangles, colors, width, height):
     assert_image_close(
         submission.scanline_render(triangles, colors, width, height),
         ref.scanline_render(triangles, colors, width, height),
         atol=COLOR_ATOL,
     )
+
+
+# Triangle 1, nearer, covers the right part of triangle 0; triangle 0's hidden
+# right end still cuts triangle 1's span in two pieces.
+OVERLAP = np.array(
+    [
+        [[0.5, 0.5, 0.5], [6.5, 0.5, 0.5], [0.5, 6.5, 0.5]],
+        [[2.5, 0.5, 0.2], [7.5, 0.5, 0.2], [7.5, 6.5, 0.2]],
+    ]
+)
+FLAT_EDGE = np.array([[[1.0, 1.0, 0.3], [5.0, 5.0, 0.3], [9.0, 9.0, 0.3]]])  # zero area
+
+
+@question("scanline_spans", points=3)
+@pytest.mark.parametrize(
+    "triangles, y, width",
+    [
+        public(OVERLAP, 1, 8, id="overlap, scan line 1"),
+        public(OVERLAP, 4, 8, id="overlap, scan line 4"),
+        pytest.param(OVERLAP, 9, 8, id="below everything"),
+        pytest.param(np.concatenate([FLAT_EDGE, OVERLAP]), 2, 8, id="a zero-area triangle"),
+        pytest.param(OVERLAP + [[[-3.0, 0.0, 0.0]]], 2, 4, id="partly outside"),
+        pytest.param(CROSSING, 14, 32, id="interpenetrating pair"),
+        pytest.param(CROSSING_3, 7, 24, id="one cuts through two"),
+        pytest.param(_window_scene(16, 8, 32, 24, flat=True), 11, 32, id="random flat"),
+        pytest.param(_crossing_scene(17, 8, 32, 24), 9, 32, id="random, interpenetrating"),
+    ],
+)
+def test_scanline_spans(submission, triangles, y, width):
+    expected = ref.scanline_spans(triangles, y, width)
+    assert_equal_int(submission.scanline_spans(triangles, y, width), expected, shape=expected.shape)

@@ -1,8 +1,9 @@
 """Notebook 11, rasterization: the questions and their cases.
 
 Graded (points): ``line_dda`` (3), ``line_midpoint`` (4), ``circle_midpoint``
-(3), ``clip_line`` (3), ``fill_polygon`` (4), ``fill_triangle`` (3). Pixels
-are compared exactly with :mod:`graphics.rasterization`:
+(3), ``clip_line`` (3), ``line_midpoint_clipped`` (2), ``fill_polygon`` (4),
+``fill_triangle`` (3). Pixels are compared exactly with
+:mod:`graphics.rasterization`:
 
 - ``line_dda`` and ``line_midpoint``: the same (x, y) pixels **in order**
   from the first endpoint, every octant. ``line_dda`` lines have an odd
@@ -13,6 +14,10 @@ are compared exactly with :mod:`graphics.rasterization`:
   tie rule "the smaller minor coordinate" guarantees.
 - ``circle_midpoint``: the same **set** of pixels, each once (any order).
 - ``clip_line``: the clipped endpoints within ``ATOL`` = 1e-9, or ``None``.
+- ``line_midpoint_clipped``: the pixels of the *original* line inside the
+  window, in order from the first endpoint (an int (K, 2) array, K may be
+  0). Redrawing a line between the rounded clipped endpoints changes the
+  slope, and the cases are lines where that changes pixels.
 - ``fill_polygon``: the same bool mask (a picture); ``fill_triangle``: the
   same covered pixels, in any order, each with its barycentric weights
   within ``ATOL``. Vertices have non-integer x, so no pixel centre lies on
@@ -164,6 +169,46 @@ WINDOW = (-1.0, -1.0, 1.0, 1.0)
 )
 def test_clip_line(submission, segment, window):
     _clipped(submission.clip_line(*segment, *window), ref.clip_line(*segment, *window))
+
+
+def _clipped_lines(seed: int, n: int) -> list:
+    """Random integer lines through a random window, most leaving it on both sides."""
+    rng = _hidden(seed)
+    cases = []
+    while len(cases) < n:
+        x = np.sort(rng.integers(0, 20, 2)) + [0, 3]
+        y = np.sort(rng.integers(0, 20, 2)) + [0, 3]
+        through = np.array([rng.integers(x[0], x[1] + 1), rng.integers(y[0], y[1] + 1)])
+        step = rng.integers(-9, 10, 2)
+        if not step.any():
+            continue
+        start, end = through - rng.integers(1, 5) * step, through + rng.integers(1, 5) * step
+        line = tuple(int(v) for v in (*start, *end))
+        cases.append((line, (int(x[0]), int(y[0]), int(x[1]), int(y[1]))))
+    return cases
+
+
+@question("line_midpoint_clipped", points=2)
+@pytest.mark.parametrize(
+    "line, window",
+    [
+        public((0, 0, 10, 3), (2, 0, 10, 10), id="lecture example"),
+        public((0, 1, 24, 12), (5, 0, 18, 16), id="the notebook's line"),
+        pytest.param((-10, 0, 10, 4), (0, 0, 3, 3), id="both ends outside"),
+        pytest.param((24, 12, 0, 1), (5, 0, 18, 16), id="backwards"),
+        pytest.param((3, -7, 9, 30), (0, 2, 12, 11), id="steep"),
+        pytest.param((0, 0, 8, 4), (3, 0, 8, 8), id="ties"),
+        pytest.param((0, 12, 10, 12), (2, 0, 6, 8), id="misses"),
+        pytest.param((2, 2, 5, 3), (0, 0, 9, 9), id="inside"),
+        *(
+            pytest.param(line, window, id=f"random {i}")
+            for i, (line, window) in enumerate(_clipped_lines(30, 3))
+        ),
+    ],
+)
+def test_line_midpoint_clipped(submission, line, window):
+    expected = ref.line_midpoint_clipped(*line, *window)
+    assert_same_pixels(submission.line_midpoint_clipped(*line, *window), expected, ordered=True)
 
 
 def _star(seed: int, n: int, cx: float, cy: float, radius: float) -> np.ndarray:

@@ -276,6 +276,16 @@ add(NB, "perspective", "near and far swapped", lambda f, a, n, fa: C.perspective
 add(NB, "perspective", "no ValueError for near == far", _perspective_no_check)
 
 
+def _perspective_only_near_far(fovy, aspect, near, far):
+    """The notebook's old check: near == far only, so near <= 0 and fovy >= pi pass."""
+    if near == far:
+        raise ValueError("near == far")
+    return C.perspective(min(max(fovy, 1e-6), np.pi - 1e-6), aspect, abs(near) or 1.0, far)
+
+
+add(NB, "perspective", "checks only near == far", _perspective_only_near_far)
+
+
 def _orthographic_z_not_flipped(*bounds):
     m = C.orthographic(*bounds)
     m[2, 2] = -m[2, 2]
@@ -515,6 +525,8 @@ add(NB, "triangulate", "a fan (convex polygons only)", _fan)
 add(NB, "triangulate", "clockwise triangles for clockwise input", _triangulate_keeps_orientation)
 add(NB, "triangulate", "last triangle missing (off by one)", lambda p: G.triangulate(p)[:-1])
 add(NB, "triangulate", "float indices", lambda p: G.triangulate(p).astype(float))
+# The O(n³) method posing as the O(n²) one is test_the_naive_triangulation_times_out below:
+# in process nothing times out, so it runs through the sandbox.
 
 
 def _barycentric_unsigned(p, a, b, c):
@@ -636,6 +648,38 @@ add(
 )
 add(NB, "to_uint8", "truncates", lambda x: (_arr(x) * 255).astype(np.uint8))
 add(NB, "to_uint8", "int64, not uint8", lambda x: K.to_uint8(x).astype(np.int64))
+add(
+    NB,
+    "to_uint8",
+    "wraps values outside [0, 1]",
+    lambda x: np.rint(_arr(x) * 255).astype(np.int64).astype(np.uint8),
+)
+
+
+def _apply_palette_wraps(indices, palette):
+    return _arr(palette)[np.asarray(indices)]
+
+
+def _median_cut_first_colours(image, n):
+    pixels = _arr(image).reshape(-1, 3)
+    _, first = np.unique(pixels, axis=0, return_index=True)
+    return pixels[np.sort(first)[:n]]
+
+
+def _median_cut_one_short(image, n):
+    palette = K.median_cut(image, n)
+    return palette[:-1] if len(palette) > 1 else palette
+
+
+def _median_cut_grey_ramp(image, n):
+    return np.repeat(np.linspace(0, 1, n)[:, None], 3, axis=1)
+
+
+add(NB, "apply_palette", "negative indices wrap around", _apply_palette_wraps)
+add(NB, "apply_palette", "channels reversed", lambda i, p: K.apply_palette(i, p)[..., ::-1].copy())
+add(NB, "median_cut", "the first n distinct colours", _median_cut_first_colours)
+add(NB, "median_cut", "one colour short", _median_cut_one_short)
+add(NB, "median_cut", "a grey ramp", _median_cut_grey_ramp)
 
 
 def _pack_argb(rgba):
@@ -650,6 +694,14 @@ add(
     "truncated channels",
     lambda rgba: K.pack_rgba(np.floor(_arr(rgba) * 255) / 255),
 )
+
+
+def _pack_wraps(rgba):
+    c = np.rint(_arr(rgba) * 255).astype(np.int64).astype(np.uint32)
+    return (c[..., 0] << 24) | (c[..., 1] << 16) | (c[..., 2] << 8) | c[..., 3]
+
+
+add(NB, "pack_rgba", "wraps values outside [0, 1]", _pack_wraps)
 
 
 def _over_premultiplied(src, dst):
@@ -867,6 +919,19 @@ def _vertex_normals_sum_unnormalized(v, f, w="angle"):
 
 add(NB, "vertex_normals", "area and inverse area swapped", _vertex_normals_swapped)
 add(NB, "vertex_normals", "not normalized", _vertex_normals_sum_unnormalized)
+
+
+def _vertex_normals_nan_for_unused(v, f, w="angle"):
+    """The old solution: a vertex in no face gets 0 / 0, NaN, instead of a ValueError."""
+    used = np.unique(np.asarray(f))
+    normals = np.full((len(v), 3), np.nan)
+    remap = np.full(len(v), -1)
+    remap[used] = np.arange(len(used))
+    normals[used] = S.vertex_normals(_arr(v)[used], remap[np.asarray(f)], w)
+    return normals
+
+
+add(NB, "vertex_normals", "NaN for a vertex in no face", _vertex_normals_nan_for_unused)
 add(NB, "backface_mask", "keeps the back faces", lambda v, f, e: ~S.backface_mask(v, f, e))
 
 
@@ -1121,6 +1186,86 @@ add(
     "no depth test (last drawn wins)",
     lambda t, c, w, h: _zbuffer_last_wins(t, c, w, h)[0],
 )
+add(
+    NB,
+    "scanline_render",
+    "a z-buffer posing as scan line",
+    lambda t, c, w, h: V.zbuffer(t, c, w, h)[0],
+)
+
+
+def _spans_from_zbuffer(triangles, y, width):
+    """A z-buffer posing as scan line: the runs of one row of a z-buffer of triangle ids."""
+    t = _arr(triangles)
+    ids = np.zeros((len(t), 3))
+    ids[:, 0] = (np.arange(len(t)) + 1) / (len(t) + 1)
+    height = max(int(y) + 1, 1)
+    row = V.zbuffer(t, ids, width, height)[0][int(y), :, 0] if y >= 0 else np.zeros(width)
+    winner = np.rint(row * (len(t) + 1)).astype(np.int64) - 1
+    cuts = np.flatnonzero(np.diff(winner)) + 1
+    starts, ends = np.r_[0, cuts], np.r_[cuts, width]
+    rows = [(a, b, winner[a]) for a, b in zip(starts, ends, strict=True) if winner[a] >= 0]
+    return np.array(rows, dtype=np.int64).reshape(-1, 3)
+
+
+def _spans_merged(triangles, y, width):
+    spans = V.scanline_spans(triangles, y, width)
+    keep = np.ones(len(spans), dtype=bool)
+    merged = spans.copy()
+    for k in range(1, len(spans)):
+        last = np.flatnonzero(keep[:k])[-1]
+        if merged[last, 2] == spans[k, 2] and merged[last, 1] == spans[k, 0]:
+            merged[last, 1] = spans[k, 1]
+            keep[k] = False
+    return merged[keep]
+
+
+def _spans_farthest(triangles, y, width):
+    t = _arr(triangles).copy()
+    t[:, :, 2] = -t[:, :, 2]
+    return V.scanline_spans(t, y, width)
+
+
+add(NB, "scanline_spans", "a z-buffer posing as scan line", _spans_from_zbuffer)
+add(NB, "scanline_spans", "pieces of one winner merged", _spans_merged)
+add(NB, "scanline_spans", "farthest wins", _spans_farthest)
+
+
+def _bsp_no_split(segments, eye):
+    """Each segment whole, ordered by the BSP traversal of its first piece."""
+    pieces, sources = V.bsp_order(segments, eye)
+    first = sorted(set(sources.tolist()), key=sources.tolist().index)
+    return [np.array(segments[k], dtype=float) for k in first], np.array(first, dtype=np.int64)
+
+
+def _bsp_front_to_back(segments, eye):
+    pieces, sources = V.bsp_order(segments, eye)
+    return pieces[::-1], sources[::-1].copy()
+
+
+def _bsp_node_first(segments, eye):
+    """The node painted before its far side: node, far subtree, near subtree."""
+    eye = _arr(eye)
+    out: list = []
+
+    def walk(node):
+        if node is None:
+            return
+        d = node.polygon[1] - node.polygon[0]
+        n = np.array([-d[1], d[0]])
+        in_front = eye @ n > n @ node.polygon[0]
+        far, near = (node.back, node.front) if in_front else (node.front, node.back)
+        out.append(node)
+        walk(far)
+        walk(near)
+
+    walk(V.bsp_build(segments))
+    return [node.polygon for node in out], np.array([node.source for node in out], dtype=np.int64)
+
+
+add(NB, "bsp_order", "straddlers not split", _bsp_no_split)
+add(NB, "bsp_order", "front to back", _bsp_front_to_back)
+add(NB, "bsp_order", "node before its far side", _bsp_node_first)
 
 # --- 11 rasterization ---
 
@@ -1203,6 +1348,29 @@ add(
     "clip_line",
     "endpoints swapped",
     lambda *a: None if R.clip_line(*a) is None else R.clip_line(*a)[[2, 3, 0, 1]],
+)
+
+
+def _clipped_redrawn(x0, y0, x1, y1, *window):
+    """The lecture's warning: round the clipped endpoints and draw a new line between them."""
+    ends = R.clip_line(x0, y0, x1, y1, *window)
+    if ends is None:
+        return np.empty((0, 2), dtype=np.int64)
+    return R.line_midpoint(*(int(v) for v in np.floor(ends + 0.5)))
+
+
+def _clipped_x_only(x0, y0, x1, y1, xmin, ymin, xmax, ymax):
+    pixels = R.line_midpoint(x0, y0, x1, y1)
+    return pixels[(pixels[:, 0] >= xmin) & (pixels[:, 0] <= xmax)]
+
+
+add(NB, "line_midpoint_clipped", "redrawn between the rounded clipped ends", _clipped_redrawn)
+add(NB, "line_midpoint_clipped", "clipped in x only", _clipped_x_only)
+add(
+    NB,
+    "line_midpoint_clipped",
+    "reversed order",
+    lambda *a: R.line_midpoint_clipped(*a)[::-1].copy(),
 )
 
 
@@ -1309,3 +1477,31 @@ def test_every_question_has_a_mutation(notebook):
     questions = {q.question for q in reference_result(notebook).questions}
     assert questions <= mutated, sorted(questions - mutated)
     assert mutated <= questions, sorted(mutated - questions)
+
+
+@pytest.mark.slow
+def test_the_naive_triangulation_times_out_on_the_horseshoe():
+    """``return triangulate_naive(polygon)`` in the solution notebook, graded behind the sandbox.
+
+    In process nothing times out, so this mutant is graded as ``grader grade`` grades: the
+    notebook's cells in a sandboxed child with the default 10 s limit per call. The O(n³)
+    method finishes every small case and runs out of time on the horseshoe (about a minute
+    of CPU there), which costs the question that case.
+    """
+    from grader import notebook as notebook_reader
+    from grader.notebook import Cell
+    from grader.proxy import SandboxSubmission
+    from grader.questions.q05_triangulation_and_barycentric import HORSESHOE_N
+    from tests.grader.test_course import ROOT
+
+    notebook = "05_triangulation_and_barycentric"
+    loaded = notebook_reader.load(ROOT / "solutions" / f"{notebook}.ipynb", NOTEBOOKS)
+    naive = "def triangulate(polygon):\n    return triangulate_naive(polygon)\n"
+    cells = [*loaded.cells, Cell(len(loaded.cells) + 1, naive)]
+    with SandboxSubmission(cells) as submission:
+        result = run_suite(notebook, submission, questions=["triangulate"])
+    question = result.question("triangulate")
+    failed = {c.case: c.message for c in question.cases if not c.passed}
+    assert list(failed) == [f"test_triangulate[horseshoe {HORSESHOE_N} (time)]"], failed
+    assert "timed out after 10 s" in next(iter(failed.values()))
+    assert question.score < question.points

@@ -487,3 +487,92 @@ def test_scanline_render_of_nothing_visible_is_black():
 def test_scanline_render_rejects_a_wrong_shape():
     with pytest.raises(ValueError, match=r"triangles must have shape \(N, 3, 3\)"):
         scanline_render(np.zeros((1, 3, 2)), [[1, 1, 1]], 5, 5)
+
+
+# --------------------------------------------------------------------------
+# The graded plain-data forms: bsp_order and scanline_spans
+# --------------------------------------------------------------------------
+
+
+def test_bsp_order_is_build_then_traversal():
+    from graphics.visibility import bsp_order
+
+    rng = np.random.default_rng(3)
+    segments = [rng.uniform(0, 10, (2, 2)) for _ in range(8)]
+    eye = np.array([5.0, -3.0])
+    pieces, sources = bsp_order(segments, eye)
+    expected = bsp_back_to_front(bsp_build(segments), eye)
+    assert type(pieces) is list and len(pieces) == len(expected.polygons) > len(segments) - 1
+    for got, want in zip(pieces, expected.polygons, strict=True):
+        np.testing.assert_array_equal(got, want)
+    assert sources.dtype == np.int64
+    np.testing.assert_array_equal(sources, expected.sources)
+
+
+def test_bsp_order_rejects_an_eye_of_the_wrong_dimension():
+    from graphics.visibility import bsp_order
+
+    with pytest.raises(ValueError, match=r"eye must have shape \(2,\)"):
+        bsp_order([[[0, 0], [1, 0]]], [0.0, 1.0, 2.0])
+
+
+def _paint_spans(triangles, colors, width, height):
+    from graphics.visibility import scanline_spans
+
+    image = np.zeros((height, width, 3))
+    for y in range(height):
+        for start, end, t in scanline_spans(triangles, y, width):
+            image[y, start:end] = colors[t]
+    return image
+
+
+def test_scanline_spans_paint_what_scanline_render_draws():
+    rng = np.random.default_rng(1)
+    for _ in range(3):
+        window = to_window(layered_scene(rng, 8))
+        colors = rng.uniform(0, 1, (8, 3))
+        np.testing.assert_array_equal(
+            _paint_spans(window, colors, W, H), scanline_render(window, colors, W, H)
+        )
+
+
+def test_scanline_spans_decide_once_per_piece_where_triangles_interpenetrate():
+    from graphics.visibility import scanline_spans
+
+    # Two triangles pass through each other: on scan line 1 the z-buffer
+    # switches from triangle 0 to 1 at x = 12, inside the piece [5, 20) that
+    # the scan-line method gives wholly to triangle 1 (nearer at its middle).
+    tris = np.array(
+        [
+            [[0.5, 0.5, 0.0], [20.5, 0.5, 1.0], [0.5, 9.5, 0.0]],
+            [[3.5, 0.5, 0.9], [19.5, 0.5, 0.1], [19.5, 9.5, 0.1]],
+        ]
+    )
+    np.testing.assert_array_equal(scanline_spans(tris, 1, 24), [[1, 5, 0], [5, 20, 1]])
+    green = [[1, 0, 0], [0, 1, 0]]
+    image = scanline_render(tris, green, 24, 10)
+    z_image = zbuffer(tris, green, 24, 10)[0]
+    np.testing.assert_array_equal(np.flatnonzero(image[1, :, 1]), np.arange(5, 20))
+    np.testing.assert_array_equal(np.flatnonzero(z_image[1, :, 1]), np.arange(12, 20))
+    np.testing.assert_array_equal(image, _paint_spans(tris, np.array(green, float), 24, 10))
+
+
+def test_scanline_spans_cut_at_hidden_span_ends_and_skip_empty_lines():
+    from graphics.visibility import scanline_spans
+
+    big = [[0.5, 0.5, 0.1], [30.5, 0.5, 0.1], [0.5, 30.5, 0.1]]
+    small = [[4.5, 2.5, 0.9], [8.5, 2.5, 0.9], [4.5, 6.5, 0.9]]  # behind big
+    spans = scanline_spans([big, small], 3, 32)
+    np.testing.assert_array_equal(spans[:, 2], [0, 0, 0])
+    np.testing.assert_array_equal(spans[:, :2], [[1, 5], [5, 8], [8, 28]])
+    assert scanline_spans([big, small], 40, 32).shape == (0, 3)
+    assert scanline_spans([big, small], -1, 32).dtype == np.int64
+
+
+def test_scanline_spans_rejects_a_bad_scan_line():
+    from graphics.visibility import scanline_spans
+
+    with pytest.raises(ValueError, match=r"y must be an integer; got 1.5"):
+        scanline_spans([[[0, 0, 0], [4, 0, 0], [0, 4, 0]]], 1.5, 8)
+    with pytest.raises(ValueError, match=r"width must be an integer in \[1, inf\); got 0"):
+        scanline_spans([[[0, 0, 0], [4, 0, 0], [0, 4, 0]]], 1, 0)
