@@ -1,7 +1,7 @@
 """Notebook 09, textures: the questions and their cases.
 
 Graded (points): ``cylindrical_uv`` (2), ``spherical_uv`` (2),
-``sample_nearest`` (3), ``sample_bilinear`` (3), ``mipmaps`` (2),
+``perspective_weights`` (2), ``sample_nearest`` (3), ``sample_bilinear`` (3), ``mipmaps`` (2),
 ``mip_level`` (2), ``sample_trilinear`` (2), ``bump_normals`` (2),
 ``displace`` (1), ``sphere_map_uv`` (2), ``billboard`` (2),
 ``apply_light_map`` (1).
@@ -81,6 +81,39 @@ def test_cylindrical_uv(submission, points, height):
 )
 def test_spherical_uv(submission, points):
     _close(submission.spherical_uv(points), ref.spherical_uv(points))
+
+
+def _receding(seed: int, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """Screen weights of n points inside a triangle and its corners' w, far apart in depth."""
+    rng = _hidden(seed)
+    return rng.dirichlet([1.0, 1.0, 1.0], n), rng.uniform([0.5, 2.0, 8.0], [1.5, 6.0, 30.0])
+
+
+@question("perspective_weights", points=2)
+@pytest.mark.parametrize(
+    "bary, w",
+    [
+        public(np.array([0.5, 0.5, 0.0]), np.array([1.0, 3.0, 2.0]), id="halfway, near and far"),
+        public(np.array([0.2, 0.3, 0.5]), np.array([2.0, 2.0, 2.0]), id="equal w"),
+        pytest.param(np.full((4, 3), 1 / 3), np.array([1.0, 2.0, 4.0]), id="centroids"),
+        pytest.param(np.array([1.0, 0.0, 0.0]), np.array([0.1, 9.0, 3.0]), id="a corner"),
+        pytest.param(*_receding(26, 30), id="random, receding"),
+        pytest.param(
+            _hidden(27).dirichlet([1.0, 1.0, 1.0], 12),
+            _hidden(28).uniform(0.5, 10.0, (12, 3)),
+            id="random, w per point",
+        ),
+    ],
+)
+def test_perspective_weights(submission, bary, w):
+    _close(submission.perspective_weights(bary, w), ref.perspective_weights(bary, w))
+
+
+@question("perspective_weights", points=2)
+def test_perspective_weights_rejects_a_corner_behind_the_eye(submission):
+    assert_raises(
+        submission.perspective_weights, np.array([0.5, 0.5, 0.0]), np.array([1.0, 0.0, 2.0])
+    )
 
 
 TEX_2x2 = np.array([[1.0, 2.0], [3.0, 4.0]])

@@ -979,6 +979,22 @@ add(NB, "spherical_uv", "v from the north pole", _spherical_from_north)
 add(NB, "spherical_uv", "u and v swapped", lambda p: X.spherical_uv(p)[:, ::-1].copy())
 
 
+def _weights_times_w(bary, w):
+    scaled = _arr(bary) * _arr(w)
+    return scaled / scaled.sum(axis=-1, keepdims=True)
+
+
+def _weights_unchecked(bary, w):
+    scaled = _arr(bary) / np.where(_arr(w) == 0, 1.0, _arr(w))
+    return scaled / scaled.sum(axis=-1, keepdims=True)
+
+
+add(NB, "perspective_weights", "screen weights as they are (affine)", lambda b, w: _arr(b))
+add(NB, "perspective_weights", "times w instead of over w", _weights_times_w)
+add(NB, "perspective_weights", "not normalized", lambda b, w: _arr(b) / _arr(w))
+add(NB, "perspective_weights", "no error for w <= 0", _weights_unchecked)
+
+
 def _v_flipped(uv):
     return _arr(uv) * [1.0, -1.0] + [0.0, 1.0]
 
