@@ -1027,21 +1027,25 @@ def fill_triangles_rows(
         x, y, area = x[:, live], y[:, live], area[live]
         values = None if values is None else values[:, :, live]
     # The spans of a few thousand triangles at a time, so that the arrays over
-    # their scan lines stay small and in cache; then all the spans' pixels.
+    # their scan lines stay small and in cache; then all the spans' pixels,
+    # written batch by batch into the outputs.
     spans = []
     for first in range(0, len(area), _TRIANGLES):
         batch = slice(first, first + _TRIANGLES)
         part = None if values is None else values[:, :, batch]
         found = _triangle_spans(x[:, batch], y[:, batch], area[batch], width, height, part)
-        found[2] += first
+        tri = found[2] + first  # the triangles' indices among all
+        found[2] = tri if every else live[tri]
         spans.append(found)
-    if not spans:
-        spans.append(_triangle_spans(x, y, area, width, height, values))
-    columns = zip(*spans, strict=True)
-    first_pixel, length, tri, begin, step = (np.concatenate(c, axis=-1) for c in columns)
-    pixel, which, interpolated = _span_pixels(
-        first_pixel, length, tri if every else live[tri], begin, step
-    )
+    counts = [int(found[1].sum()) for found in spans]
+    pixel = np.empty(sum(counts), dtype=np.int64)
+    which = np.empty(sum(counts), dtype=np.int64)
+    interpolated = np.empty((2 if values is None else len(values), sum(counts)))
+    at = 0
+    for found, count in zip(spans, counts, strict=True):
+        out = pixel[at : at + count], which[at : at + count], interpolated[:, at : at + count]
+        _span_pixels(*found, *out)
+        at += count
     if values is None:  # the third weight is what the other two leave
         interpolated = np.concatenate([interpolated, [1.0 - interpolated[0] - interpolated[1]]])
     return pixel, which, interpolated
@@ -1115,21 +1119,22 @@ def _span_pixels(
     label: np.ndarray,
     begin: np.ndarray,
     step: np.ndarray,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    pixel: np.ndarray,
+    labels: np.ndarray,
+    values: np.ndarray,
+) -> None:
     """The pixels of spans, the label of the span each is in, and values stepped along the spans.
 
     Span ``s`` covers the linear pixel indices ``first_pixel[s] + k`` for
     ``0 <= k < length[s]``, where value ``c`` is ``begin[c, s] + k *
-    step[c, s]``. Expanded a few thousand pixels at a time, so that the
+    step[c, s]``; written into ``pixel``, ``labels`` and ``values`` (C,
+    ``length.sum()``). Expanded a few thousand pixels at a time, so that the
     temporaries stay in cache: each step is a cheap pass over them, and
     memory traffic sets the time.
     """
     ends = np.cumsum(length)
     firsts = ends - length
     total = int(ends[-1]) if len(ends) else 0
-    pixel = np.empty(total, dtype=np.int64)
-    labels = np.empty(total, dtype=np.int64)
-    values = np.empty((len(begin), total))
     base = first_pixel - firsts  # pixel = base + running index
     cuts = [0, *np.searchsorted(ends, np.arange(_PIXELS, total, _PIXELS), side="right"), len(ends)]
     for s0, s1 in zip(cuts[:-1], cuts[1:], strict=True):
@@ -1145,7 +1150,6 @@ def _span_pixels(
             out = values[c, p0:p1]
             np.multiply(k, step[c, span], out=out)
             out += begin[c, span]
-    return pixel, labels, values
 
 
 # Triangles rasterized per batch in fill_triangles_rows, and pixels expanded

@@ -801,13 +801,26 @@ def _screen_planes(values: np.ndarray, triangles: _Triangles) -> np.ndarray:
     values at corner 0 (the last one ``1 / w``), then their d/dx, then their
     d/dy.
     """
-    q = np.concatenate([values * triangles.inverse_w, triangles.inverse_w[None]])
+    count, triangle_count = len(values) + 1, values.shape[2]
+    q = np.empty((count, 3, triangle_count))  # value / w at the corners, then 1 / w
+    np.multiply(values, triangles.inverse_w, out=q[:-1])
+    q[-1] = triangles.inverse_w
     x, y = triangles.x, triangles.y
-    e1x, e1y, e2x, e2y = x[1] - x[0], y[1] - y[0], x[2] - x[0], y[2] - y[0]
     inverse = 1.0 / twice_area(x[0], y[0], x[1], y[1], x[2], y[2])
-    d1, d2 = q[:, 1] - q[:, 0], q[:, 2] - q[:, 0]
-    ddx, ddy = (d1 * e2y - d2 * e1y) * inverse, (d2 * e1x - d1 * e2x) * inverse
-    return np.concatenate([q[:, 0], ddx, ddy])
+    planes = np.empty((3, count, triangle_count))
+    origin, ddx, ddy = planes
+    origin[:] = q[:, 0]
+    # The changes from corner 0 to corners 1 and 2 (in place: q is not needed
+    # after), and the gradient that makes them:
+    # d/dx = (d1 (y2 - y0) - d2 (y1 - y0)) / A, d/dy = (d2 (x1 - x0) - d1 (x2 - x0)) / A.
+    d1, d2 = q[:, 1], q[:, 2]
+    d1 -= origin
+    d2 -= origin
+    np.multiply(d1, (y[2] - y[0]) * inverse, out=ddx)
+    ddx -= d2 * ((y[1] - y[0]) * inverse)
+    np.multiply(d2, (x[1] - x[0]) * inverse, out=ddy)
+    ddy -= d1 * ((x[2] - x[0]) * inverse)
+    return planes.reshape(3 * count, triangle_count)
 
 
 def _at_fragments(
