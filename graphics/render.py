@@ -474,7 +474,9 @@ def _to_world(
     rows = np.ascontiguousarray(world.T)
     corners = np.ascontiguousarray(f.T)
     a = np.take(rows, corners[0], axis=1)
-    e1, e2 = np.take(rows, corners[1], axis=1) - a, np.take(rows, corners[2], axis=1) - a
+    e1, e2 = np.take(rows, corners[1], axis=1), np.take(rows, corners[2], axis=1)
+    e1 -= a
+    e2 -= a
     cross = cross_columns(e1, e2)
     flat = is_zero_area(
         np.sqrt(dot_columns(cross, cross)), dot_columns(e1, e1) + dot_columns(e2, e2)
