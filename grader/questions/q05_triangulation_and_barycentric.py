@@ -15,11 +15,16 @@ Graded (points): ``ccw`` (2), ``polygon_area`` (2), ``point_in_triangle``
   orientation; zero-area triangles along collinear vertices are allowed.
   The last case, a thin horseshoe of ``HORSESHOE_N`` = 2000 vertices whose
   only ears are at its two ends, tells the O(n²) method from the O(n³) one
-  by the grader's 10 s limit per call (CPU time): measured on these
-  machines, the solution's O(n²) ear clipping takes 0.75 s on it, and the
-  notebook's ``triangulate_naive`` (or ``graphics.polygons.triangulate_naive``)
-  about a minute, since each of its n clips first tests about n/4 vertices
-  that are no ears, each against all n vertices.
+  by the grader's 10 s limit per call (CPU time). Measured on these
+  machines (CPU seconds): the solution's O(n²) ear clipping 0.65–0.75, the
+  same in plain Python with inline cross products 1.0,
+  ``graphics.polygons.triangulate`` 0.02; ``graphics.polygons.triangulate_naive``
+  55, and the notebook's ``triangulate_naive`` (built on the learner's own
+  functions) about twice that, since each of its n clips first tests about
+  n/4 vertices that are no ears, each against all n vertices. An O(n²)
+  version that calls ``point_in_triangle`` once per reflex vertex (about
+  30 µs a call, millions of calls) takes 70 and times out too: the stub
+  says to test the reflex vertices in one vectorized call.
 - ``barycentric``, ``barycentric_cramer``: (α, β, γ) within ``ATOL``, negative
   outside the triangle; both must raise ``ValueError`` for a zero-area
   triangle (one case of seven).
