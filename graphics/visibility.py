@@ -11,7 +11,10 @@ with the normals, as :func:`graphics.shading.backface_mask`. Then:
    :func:`bsp_back_to_front`);
 3. the z-buffer, which needs no order at all (:func:`zbuffer`);
 4. the scan-line method, one depth comparison per span
-   (:func:`scanline_render`).
+   (:func:`scanline_render`);
+5. before any of them, in a pipeline: clipping against the near plane in clip
+   space, where it is ``z = -w`` (:func:`clip_polygon_near`, Sutherland–Hodgman
+   for one convex polygon).
 
 Spaces: :func:`painters_order`, :func:`depth_overlaps` and the BSP functions
 work in view space (the camera looks down -z, so more negative z is farther);
@@ -31,6 +34,7 @@ from numpy.typing import ArrayLike
 from graphics._checks import (
     check_array,
     check_int,
+    check_points,
     check_range,
     check_vector,
     is_zero_area_triangle,
@@ -55,6 +59,7 @@ __all__ = [
     "zbuffer",
     "scanline_render",
     "scanline_spans",
+    "clip_polygon_near",
 ]
 
 
@@ -819,3 +824,78 @@ def scanline_spans(triangles: ArrayLike, y: int, width: int) -> np.ndarray:
     covered = present.any(axis=1)
     winner = tri[np.argmin(depth, axis=1)]
     return np.column_stack([start, end, winner])[covered].astype(np.int64)
+
+
+# --- Clipping against the near plane ---------------------------------------------
+
+
+def clip_polygon_near(polygon: ArrayLike) -> np.ndarray:
+    """Clip a convex polygon in clip space against the near plane ``z = -w`` (Sutherland–Hodgman).
+
+    In the clip space of :func:`graphics.camera.perspective` (and of
+    :func:`graphics.camera.orthographic`) a point is on the visible side of the
+    near plane where its signed distance ``d = z + w`` is ``>= 0``; the plane
+    itself is ``z = -w`` (for a perspective camera, points on it have ``w =
+    near``). Clipping happens here, before the division by ``w``: a vertex
+    behind the eye has ``w < 0``, and dividing by it would mirror it into the
+    picture.
+
+    One pass of Sutherland–Hodgman, edge by edge in the order ``(p[N-1], p[0]),
+    (p[0], p[1]), ..., (p[N-2], p[N-1])``. For each edge ``(s, e)``:
+
+    1. if ``d_s`` and ``d_e`` have strictly opposite signs (``d_s * d_e < 0``),
+       emit the crossing ``s + t (e - s)`` with ``t = d_s / (d_s - d_e)``;
+    2. then emit ``e`` if ``d_e >= 0``.
+
+    Ties: a vertex on the plane (``d = 0``) is kept, and no crossing is made
+    next to it, so no vertex appears twice. The result keeps the polygon's
+    winding. Fewer than three vertices left is no polygon (the input only
+    touches the plane, or lies behind it): the result is then empty.
+
+    Parameters
+    ----------
+    polygon : array_like, shape (N, 4)
+        The vertices ``(x, y, z, w)`` of a convex polygon, in order, N >= 3.
+
+    Returns
+    -------
+    numpy.ndarray, shape (M, 4)
+        The clipped polygon's vertices, M = 0 or M >= 3; M <= N + 1.
+
+    Raises
+    ------
+    ValueError
+        If ``polygon`` is not of shape (N, 4) with N >= 3, or not finite.
+
+    See Also
+    --------
+    graphics.render.clip_near : the same cut for a whole triangle mesh at once, with
+        shared edges cut at one point.
+
+    Examples
+    --------
+    A triangle with one vertex behind the near plane (``z + w = -2 < 0``)
+    becomes a quad: the cut on edge 2 → 0 (the first edge walked), vertices 0
+    and 1, then the cut on edge 1 → 2, both halfway (``d = 2`` and ``-2``):
+
+    >>> clip_polygon_near([[0, 0, 1, 1], [2, 0, 1, 1], [0, 2, -3, 1]])
+    array([[ 0.,  1., -1.,  1.],
+           [ 0.,  0.,  1.,  1.],
+           [ 2.,  0.,  1.,  1.],
+           [ 1.,  1., -1.,  1.]])
+    >>> clip_polygon_near([[0, 0, -3, 1], [1, 0, -3, 1], [0, 1, -3, 1]]).shape
+    (0, 4)
+    """
+    p = check_points(polygon, "polygon", 4)
+    if len(p) < 3:
+        raise ValueError(f"polygon must have at least 3 vertices; got {len(p)}")
+    d = p[:, 2] + p[:, 3]
+    s, ds = np.roll(p, 1, axis=0), np.roll(d, 1)  # edge k runs from vertex k - 1 to vertex k
+    crosses = ds * d < 0
+    t = np.where(crosses, ds / np.where(crosses, ds - d, 1.0), 0.0)
+    crossing = s + t[:, None] * (p - s)
+    # Each edge emits (crossing if it crosses, end vertex if kept), in edge order.
+    emitted = np.stack([crossing, p], axis=1).reshape(-1, 4)
+    keep = np.stack([crosses, d >= 0], axis=1).reshape(-1)
+    out = emitted[keep]
+    return out if len(out) >= 3 else np.empty((0, 4))

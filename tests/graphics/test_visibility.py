@@ -8,12 +8,15 @@ import numpy as np
 import pytest
 from skimage.measure import points_in_poly
 
+from graphics.camera import look_at, perspective
 from graphics.rasterization import fill_triangle
+from graphics.render import clip_near
 from graphics.visibility import (
     BackToFront,
     Node,
     bsp_back_to_front,
     bsp_build,
+    clip_polygon_near,
     depth_overlaps,
     paint,
     painters_order,
@@ -576,3 +579,98 @@ def test_scanline_spans_rejects_a_bad_scan_line():
         scanline_spans([[[0, 0, 0], [4, 0, 0], [0, 4, 0]]], 1.5, 8)
     with pytest.raises(ValueError, match=r"width must be an integer in \[1, inf\); got 0"):
         scanline_spans([[[0, 0, 0], [4, 0, 0], [0, 4, 0]]], 1, 0)
+
+
+# --- clip_polygon_near ---------------------------------------------------------
+
+
+def _clip_space(points, near=1.0, far=20.0):
+    """World points (N, 3) through a camera at (0, 0, 3) looking at the origin."""
+    m = perspective(np.radians(60), 1.0, near, far) @ look_at([0, 0, 3], [0, 0, 0], [0, 1, 0])
+    return np.column_stack([points, np.ones(len(points))]) @ m.T
+
+
+def test_clip_polygon_near_keeps_a_polygon_wholly_in_front_unchanged():
+    quad = _clip_space(np.array([[-1, -1, 0], [1, -1, 0], [1, 1, 0], [-1, 1, 0]], dtype=float))
+    np.testing.assert_array_equal(clip_polygon_near(quad), quad)
+
+
+def test_clip_polygon_near_drops_a_polygon_wholly_behind():
+    behind = _clip_space(np.array([[0, 0, 5], [1, 0, 5], [0, 1, 5]], dtype=float))
+    out = clip_polygon_near(behind)
+    assert out.shape == (0, 4) and out.dtype == np.float64
+
+
+def test_clip_polygon_near_cuts_on_the_near_plane_in_the_stated_order():
+    # Camera space: the eye at the origin looking down -z, near = 1; vertex 2 is behind the eye.
+    camera = np.array([[0.0, 0.0, -3.0], [2.0, 0.0, -3.0], [0.0, 0.0, 1.0]])
+    p = perspective(np.radians(90), 1.0, 1.0, 10.0)
+    clip = np.column_stack([camera, np.ones(3)]) @ p.T
+    out = clip_polygon_near(clip)
+    assert out.shape == (4, 4)
+    np.testing.assert_allclose(
+        out[:, 2] + out[:, 3], [0, clip[0, 2] + clip[0, 3], clip[1, 2] + clip[1, 3], 0], atol=1e-12
+    )
+    np.testing.assert_array_equal(out[1:3], clip[:2])
+    # On the near plane w = near: the cuts are at camera z = -1.
+    np.testing.assert_allclose(out[[0, 3], 3], [1.0, 1.0])
+
+
+def test_clip_polygon_near_keeps_a_vertex_on_the_plane_once():
+    # Vertex 0 on the plane (z + w = 0), vertex 1 behind, vertex 2 in front.
+    polygon = np.array([[0, 0, -1, 1], [1, 0, -3, 1], [0, 1, 1, 1]], dtype=float)
+    out = clip_polygon_near(polygon)
+    np.testing.assert_allclose(out, [[0, 0, -1, 1], [0.5, 0.5, -1, 1], [0, 1, 1, 1]])
+
+
+def test_clip_polygon_near_is_empty_when_the_polygon_only_touches_the_plane():
+    edge_on = np.array([[0, 0, -1, 1], [1, 0, -1, 1], [0, 1, -3, 1]], dtype=float)
+    assert clip_polygon_near(edge_on).shape == (0, 4)
+
+
+def test_clip_polygon_near_keeps_the_winding_and_a_convex_polygon_convex():
+    rng = np.random.default_rng(0)
+    angles = np.sort(rng.uniform(0, 2 * np.pi, 7))
+    world = np.column_stack([2 * np.cos(angles), np.zeros(7), 2 + 4 * np.sin(angles)])
+    out = clip_polygon_near(_clip_space(world))
+    assert 3 <= len(out) <= 8
+    assert np.all(out[:, 2] + out[:, 3] >= -1e-12)
+    xz = out[:, [0, 3]]  # (x, w) stays a convex polygon: clipping is linear in clip space
+    edges = np.roll(xz, -1, axis=0) - xz
+    turns = (
+        edges[:, 0] * np.roll(edges, -1, axis=0)[:, 1]
+        - edges[:, 1] * np.roll(edges, -1, axis=0)[:, 0]
+    )
+    assert np.all(turns <= 1e-12) or np.all(turns >= -1e-12)
+
+
+def test_clip_polygon_near_agrees_with_the_meshes_clip_near():
+    rng = np.random.default_rng(0)
+    for _ in range(50):
+        triangle = _clip_space(rng.uniform([-2, -2, -1], [2, 2, 5], (3, 3)))
+        out = clip_polygon_near(triangle)
+        faces, _, sources, t = clip_near(triangle, [[0, 1, 2]])
+        vertices = triangle[sources[:, 0]] + t[:, None] * (
+            triangle[sources[:, 1]] - triangle[sources[:, 0]]
+        )
+        pieces = vertices[faces]  # (T, 3, 4): a fan of the same polygon, or nothing
+        if len(out) == 0:
+            assert len(faces) == 0
+            continue
+        assert len(faces) == len(out) - 2
+        polygon_points = {tuple(np.round(v, 9)) for v in out}
+        piece_points = {tuple(np.round(v, 9)) for v in pieces.reshape(-1, 4)}
+        assert polygon_points == piece_points
+
+
+@pytest.mark.parametrize(
+    "polygon, message",
+    [
+        (np.zeros((3, 3)), r"polygon must have shape \(N, 4\); got \(3, 3\)"),
+        (np.zeros((2, 4)), "polygon must have at least 3 vertices; got 2"),
+        ([[0, 0, 0, 1], [1, 0, 0, 1], [0, np.nan, 0, 1]], "polygon must be finite"),
+    ],
+)
+def test_clip_polygon_near_bad_input_raises_naming_the_argument(polygon, message):
+    with pytest.raises(ValueError, match=message):
+        clip_polygon_near(polygon)
