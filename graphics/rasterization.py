@@ -1087,7 +1087,7 @@ def _triangle_spans(
     short_x, short_y = sx[:2].T.ravel(), sy[:2].T.ravel()
     short_slope = np.stack([slope_upper, slope_lower], axis=1).ravel()
     # 3. The crossings of the long and the short edge, and the spans between.
-    x_long = sx[0, tri] + (yy - sy[0, tri]) * slope_long[tri]
+    x_long = sx[0][tri] + (yy - sy[0][tri]) * slope_long[tri]
     x_short = short_x[part] + (yy - short_y[part]) * short_slope[part]
     start = np.clip(np.ceil(np.minimum(x_long, x_short)), 0, width).astype(np.int64)
     end = np.clip(np.ceil(np.maximum(x_long, x_short)), 0, width).astype(np.int64)
@@ -1097,7 +1097,7 @@ def _triangle_spans(
     # from one pixel to the next (the same all over a triangle).
     inverse = 1.0 / area
     step_a, step_b = (y[1] - y[2]) * inverse, (y[2] - y[0]) * inverse
-    ax, ay, bx, by, cx, cy = x[0, tri], y[0, tri], x[1, tri], y[1, tri], x[2, tri], y[2, tri]
+    ax, ay, bx, by, cx, cy = x[0][tri], y[0][tri], x[1][tri], y[1][tri], x[2][tri], y[2][tri]
     first_x = start.astype(np.float64)
     wa, wb = twice_area(first_x, yy, bx, by, cx, cy), twice_area(first_x, yy, cx, cy, ax, ay)
     wa *= inverse[tri]
@@ -1146,10 +1146,9 @@ def _span_pixels(
         along = np.arange(p0, p1)
         pixel[p0:p1] = base[span] + along
         k = (along - firsts[span]).astype(np.float64)  # pixels from the span's first
-        for c in range(len(begin)):
-            out = values[c, p0:p1]
-            np.multiply(k, step[c, span], out=out)
-            out += begin[c, span]
+        for out, start, change in zip(values[:, p0:p1], begin, step, strict=True):
+            np.multiply(k, change[span], out=out)
+            out += start[span]
 
 
 # Triangles rasterized per batch in fill_triangles_rows, and pixels expanded
