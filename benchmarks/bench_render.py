@@ -18,6 +18,7 @@ the pixels shaded and matplotlib's mostly with the triangles:
 from __future__ import annotations
 
 import io
+import os
 
 import matplotlib
 
@@ -93,7 +94,8 @@ def run(table) -> None:
             "matplotlib plot_trisurf+png",
             _matplotlib(vertices, faces, zoom),
             goal="<= 0.2x",
-            note=f"{covered} pixels shaded; matplotlib's sphere covers {theirs}",
+            note=f"{covered} pixels shaded; matplotlib's sphere covers {theirs}; "
+            f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores",
             repeat=5,
         )
         seconds = row.ours

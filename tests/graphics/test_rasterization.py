@@ -737,6 +737,35 @@ def test_fill_triangles_rows_is_fill_triangles_on_component_rows():
     np.testing.assert_array_equal(bary_rows.T, bary)
 
 
+def test_fill_triangles_rows_steps_values_along_the_spans_as_the_weights_mix_them():
+    # The values stepped along each span are the corners' values mixed by the
+    # pixel's weights, for the same pixels in the same order.
+    rng = np.random.default_rng(2)
+    corners = rng.uniform(-5, 45, size=(30, 3, 2))
+    corners[3, 2] = corners[3, 0]  # a zero-area triangle among them covers nothing
+    x, y = corners[..., 0].T.copy(), corners[..., 1].T.copy()
+    values = rng.normal(size=(4, 3, 30))
+    pixel, triangle, bary = fill_triangles_rows(x, y, 40, 30)
+    at_pixels, triangle_too, stepped = fill_triangles_rows(x, y, 40, 30, values=values)
+    np.testing.assert_array_equal(at_pixels, pixel)
+    np.testing.assert_array_equal(triangle_too, triangle)
+    assert stepped.shape == (4, len(pixel)) and not np.any(triangle == 3)
+    mixed = np.einsum("jk,cjk->ck", bary, values[:, :, triangle])
+    np.testing.assert_allclose(stepped, mixed, atol=1e-12)
+
+
+def test_fill_triangles_rows_values_of_an_affine_function_are_the_function_at_the_pixels():
+    # Window depth is affine on the screen: stepped along a span it is exact
+    # up to rounding at every pixel centre.
+    x = np.array([[0.5], [30.0], [3.0]])
+    y = np.array([[1.0], [4.0], [25.5]])
+    depth = 0.25 + 0.01 * x - 0.02 * y
+    pixel, _, stepped = fill_triangles_rows(x, y, 32, 32, values=depth[None])
+    py, px = np.divmod(pixel, 32)
+    np.testing.assert_allclose(stepped[0], 0.25 + 0.01 * px - 0.02 * py, atol=1e-14)
+    assert len(pixel) > 300
+
+
 def test_fill_triangles_bad_arguments_raise_naming_the_argument():
     with pytest.raises(
         ValueError, match="triangles must have shape \\(T, 3, 2\\); got \\(2, 3, 3\\)"
