@@ -168,12 +168,15 @@ class Agreement(Submission):
         self.reference = NamespaceSubmission(reference)
         self.calls = 0
         self.raised = 0
+        self.raising: set[str] = set()  # functions the suite makes raise, in the reference
         self.disagreements: list[str] = []
 
     def answer(self, call: Call) -> Any:
         self.calls += 1
         got_kind, got = _outcome(self.solution, call)
         want_kind, want = _outcome(self.reference, call)
+        if want_kind == "raised":
+            self.raising.add(call.name)
         if got_kind == want_kind == "raised":
             self.raised += 1
             problem = (
@@ -249,3 +252,32 @@ def test_a_solution_that_differs_is_caught():
     assert "rotation_2d[" in problems and "entry [0, 0]" in problems
     assert "raised TypeError, reference ValueError" in problems
     assert "returned" in problems  # a case where the reference returns and this one raises
+
+
+def _stub_docstrings(notebook: str) -> dict[str, str]:
+    """The docstring of every function the learner's released notebook defines."""
+    import ast
+    import json
+
+    node = json.loads((ROOT / "notebooks" / f"{notebook}.ipynb").read_text(encoding="utf-8"))
+    docs = {}
+    for cell in node["cells"]:
+        if cell["cell_type"] != "code":
+            continue
+        try:
+            tree = ast.parse("".join(cell["source"]))
+        except SyntaxError:
+            continue
+        for item in tree.body:
+            if isinstance(item, ast.FunctionDef):
+                docs[item.name] = ast.get_docstring(item) or ""
+    return docs
+
+
+@pytest.mark.parametrize("notebook", NOTEBOOKS)
+def test_every_stub_says_which_error_the_grader_demands(notebook):
+    """A stub whose function the suite makes raise names the error in its docstring."""
+    agreement, _ = _agreement(notebook, None)
+    docs = _stub_docstrings(notebook)
+    silent = [name for name in sorted(agreement.raising) if "ValueError" not in docs.get(name, "")]
+    assert silent == []
