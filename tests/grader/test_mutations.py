@@ -1505,6 +1505,7 @@ def test_the_naive_triangulation_times_out_on_the_horseshoe():
     of CPU there), which costs the question that case.
     """
     from grader import notebook as notebook_reader
+    from grader.isolation import DEFAULT_TIMEOUT
     from grader.notebook import Cell
     from grader.proxy import SandboxSubmission
     from grader.questions.q05_triangulation_and_barycentric import HORSESHOE_N
@@ -1519,5 +1520,5 @@ def test_the_naive_triangulation_times_out_on_the_horseshoe():
     question = result.question("triangulate")
     failed = {c.case: c.message for c in question.cases if not c.passed}
     assert list(failed) == [f"test_triangulate[horseshoe {HORSESHOE_N} (time)]"], failed
-    assert "timed out after 10 s" in next(iter(failed.values()))
+    assert f"timed out after {DEFAULT_TIMEOUT:g} s" in next(iter(failed.values()))
     assert question.score < question.points
