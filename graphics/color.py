@@ -4,12 +4,15 @@ The lecture's order:
 
 1. Achromatic light: we perceive intensity nonlinearly, so equal steps in
    brightness are equal *ratios* of intensity (:func:`intensity_levels`), and
-   displays are nonlinear too (:func:`gamma_encode`, :func:`gamma_decode`).
+   displays are nonlinear too (:func:`gamma_encode`, :func:`gamma_decode`;
+   the sRGB standard's exact curve is :func:`srgb_encode`, :func:`srgb_decode`).
 2. Colour models: RGB, and HSV for people (:func:`rgb_to_hsv`,
    :func:`hsv_to_rgb`), which is good for interpolation because hue moves on
    its own (:func:`lerp_hsv`). HSV is not HSL (the notes' "aka HSL" is
-   wrong): V is ``max(r, g, b)``, HSL's L is ``(max + min) / 2``.
-3. Working with few colours: luma (:func:`to_gray`), uniform quantization
+   wrong): V is ``max(r, g, b)``, HSL's L is ``(max + min) / 2``
+   (:func:`rgb_to_hsl`).
+3. Working with few colours: grey as luma (:func:`to_gray`, the course's one
+   grey; :func:`luminance` is its linear-light counterpart), uniform quantization
    (:func:`quantize`), lookup tables (:func:`nearest_palette`,
    :func:`apply_palette`) and a palette chosen from the image
    (:func:`median_cut`).
@@ -37,9 +40,13 @@ __all__ = [
     "intensity_levels",
     "gamma_encode",
     "gamma_decode",
+    "srgb_encode",
+    "srgb_decode",
     "rgb_to_hsv",
     "hsv_to_rgb",
+    "rgb_to_hsl",
     "lerp_hsv",
+    "luminance",
     "to_gray",
     "quantize",
     "nearest_palette",
@@ -56,8 +63,16 @@ __all__ = [
     "halftone",
 ]
 
-#: Rec. 601 luma weights: green looks brightest, blue darkest.
-LUMA_WEIGHTS = (0.299, 0.587, 0.114)
+#: Rec. 709's weights of r, g and b (green looks brightest, blue darkest). sRGB
+#: has Rec. 709's primaries, so these are its weights both for luminance (on
+#: linear values) and for luma (on encoded values). The older 0.299, 0.587,
+#: 0.114 (Rec. 601, still in JPEG) belong to the primaries of 1950s television.
+REC709_WEIGHTS = (0.2126, 0.7152, 0.0722)
+
+# The sRGB transfer curve (IEC 61966-2-1): a straight segment near black, then
+# an offset power of 1/2.4; the two meet at these points.
+_SRGB_LINEAR_KNEE = 0.0031308
+_SRGB_ENCODED_KNEE = 0.04045
 
 # Pixels per chunk in rgb_to_hsv: its temporaries then fit in the CPU cache.
 _CHUNK = 2**15
@@ -176,6 +191,67 @@ def gamma_decode(encoded: ArrayLike, gamma: float = 2.2) -> np.ndarray:
     """
     gamma = check_scalar(gamma, "gamma", low=0.0, low_open=True)
     return np.asarray(_unit_array(encoded, "encoded") ** gamma)
+
+
+def srgb_encode(linear: ArrayLike) -> np.ndarray:
+    """Encode linear intensities with the sRGB standard's piecewise curve.
+
+    ``12.92 x`` up to ``x = 0.0031308``, then ``1.055 x**(1/2.4) - 0.055``. The
+    straight segment keeps the slope finite at black (a pure power's slope is
+    infinite there); overall the curve stays within 0.034 of ``x**(1/2.2)``,
+    which is why 2.2 is the usual shorthand for it.
+
+    Parameters
+    ----------
+    linear : array_like
+        Linear intensities in [0, 1], any shape.
+
+    Returns
+    -------
+    numpy.ndarray
+        sRGB-encoded values, same shape, in [0, 1].
+
+    Raises
+    ------
+    ValueError
+        If a value lies outside [0, 1].
+
+    Examples
+    --------
+    >>> srgb_encode([0.0, 0.002, 0.18, 1.0]).round(4)
+    array([0.    , 0.0258, 0.4614, 1.    ])
+    """
+    x = _unit_array(linear, "linear")
+    curve = 1.055 * np.maximum(x, _SRGB_LINEAR_KNEE) ** (1.0 / 2.4) - 0.055
+    return np.asarray(np.where(x <= _SRGB_LINEAR_KNEE, 12.92 * x, curve))
+
+
+def srgb_decode(encoded: ArrayLike) -> np.ndarray:
+    """Undo :func:`srgb_encode`: ``v / 12.92`` up to 0.04045, then ``((v + 0.055) / 1.055)**2.4``.
+
+    Parameters
+    ----------
+    encoded : array_like
+        sRGB-encoded values in [0, 1], any shape (an 8-bit code divided by 255).
+
+    Returns
+    -------
+    numpy.ndarray
+        Linear intensities, same shape, in [0, 1].
+
+    Raises
+    ------
+    ValueError
+        If a value lies outside [0, 1].
+
+    Examples
+    --------
+    >>> srgb_decode([0.0, 0.04045, 0.5, 1.0]).round(4)
+    array([0.    , 0.0031, 0.214 , 1.    ])
+    """
+    v = _unit_array(encoded, "encoded")
+    curve = ((np.maximum(v, _SRGB_ENCODED_KNEE) + 0.055) / 1.055) ** 2.4
+    return np.asarray(np.where(v <= _SRGB_ENCODED_KNEE, v / 12.92, curve))
 
 
 # --------------------------------------------------------------------------
@@ -297,6 +373,55 @@ def hsv_to_rgb(hsv: ArrayLike) -> np.ndarray:
     return np.take_along_axis(values, channels, axis=-1)
 
 
+def rgb_to_hsl(rgb: ArrayLike) -> np.ndarray:
+    """Convert RGB colours to HSL: the same hue as HSV, lightness ``L = (max + min) / 2``.
+
+    HSL is not HSV (the notes' "HSV (aka HSL)" is wrong). Both share the hue
+    (:func:`rgb_to_hsv`'s, ties resolved the same way). HSV's value is the
+    largest channel, so pure red and white both have ``V = 1``; HSL's
+    lightness is the middle of the largest and smallest, so pure red has
+    ``L = 0.5`` and only white has ``L = 1``. HSL's saturation is the spread
+    relative to the largest spread that lightness allows,
+    ``S = (max - min) / (1 - |2L - 1|)``; greys (``max == min``) get
+    ``h = 0`` and ``S = 0``. Agrees with :func:`colorsys.rgb_to_hls`, which
+    returns the same numbers in the order h, l, s (and h divided by 360).
+
+    Parameters
+    ----------
+    rgb : array_like, shape (..., 3)
+        Colours with r, g, b in [0, 1].
+
+    Returns
+    -------
+    numpy.ndarray, shape (..., 3)
+        (h, s, l) with h in degrees [0, 360), s and l in [0, 1].
+
+    Raises
+    ------
+    ValueError
+        If the last dimension is not 3 or a value lies outside [0, 1].
+
+    Examples
+    --------
+    Red and white share V = 1 but not L:
+
+    >>> rgb_to_hsl([[1.0, 0.0, 0.0], [1.0, 1.0, 1.0], [0.0, 0.5, 0.5], [0.4, 0.6, 0.8]])
+    array([[  0.  ,   1.  ,   0.5 ],
+           [  0.  ,   0.  ,   1.  ],
+           [180.  ,   1.  ,   0.25],
+           [210.  ,   0.5 ,   0.6 ]])
+    """
+    rgb = _unit_array(rgb, "rgb", (..., 3))
+    hsv = rgb_to_hsv(rgb)
+    maxc = hsv[..., 2]
+    delta = maxc - rgb.min(axis=-1)
+    lightness = maxc - delta / 2.0
+    # 1 - |2L - 1| is 2 min(L, 1 - L): zero only for black and white, whose delta is 0.
+    room = 2.0 * np.minimum(lightness, 1.0 - lightness)
+    saturation = np.where(delta > 0.0, delta / np.where(room > 0.0, room, 1.0), 0.0)
+    return np.stack([hsv[..., 0], np.minimum(saturation, 1.0), lightness], axis=-1)
+
+
 def lerp_hsv(c0: ArrayLike, c1: ArrayLike, t: ArrayLike) -> np.ndarray:
     """Interpolate between two RGB colours in HSV, the hue along the shorter arc.
 
@@ -358,13 +483,52 @@ def lerp_hsv(c0: ArrayLike, c1: ArrayLike, t: ArrayLike) -> np.ndarray:
 # --------------------------------------------------------------------------
 
 
-def to_gray(rgb: ArrayLike) -> np.ndarray:
-    """Return the luma of RGB colours: ``0.299 r + 0.587 g + 0.114 b`` (Rec. 601).
+def luminance(rgb: ArrayLike) -> np.ndarray:
+    """Return the luminance of linear RGB colours: ``0.2126 r + 0.7152 g + 0.0722 b``.
+
+    Luminance is a weighted sum of *light*, so it takes linear values (decode
+    stored, sRGB-encoded values first with :func:`srgb_decode`); the weights
+    are Rec. 709's, the primaries sRGB uses. The same weights on the encoded
+    values give luma (:func:`to_gray`), which differs most for saturated
+    colours: pure blue has luminance 0.0722, whose sRGB encoding is 0.30,
+    while its luma is 0.0722 itself.
 
     Parameters
     ----------
     rgb : array_like, shape (..., 3)
-        Colours in [0, 1].
+        Linear colours in [0, 1].
+
+    Returns
+    -------
+    numpy.ndarray, shape (...)
+        Linear luminance in [0, 1].
+
+    Raises
+    ------
+    ValueError
+        If the last dimension is not 3 or a value lies outside [0, 1].
+
+    Examples
+    --------
+    >>> luminance([[1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.5, 0.5, 0.5]])
+    array([0.2126, 0.0722, 0.5   ])
+    """
+    rgb = _unit_array(rgb, "rgb", (..., 3))
+    return np.asarray(np.minimum(rgb @ np.array(REC709_WEIGHTS), 1.0))
+
+
+def to_gray(rgb: ArrayLike) -> np.ndarray:
+    """Return the luma of RGB colours: ``0.2126 r + 0.7152 g + 0.0722 b`` (Rec. 709).
+
+    Luma is the course's grey: the weights of :func:`luminance` applied
+    directly to the stored (gamma-encoded) values, which is cheap and what
+    video and image formats do. It is not the encoded luminance; the two
+    agree on greys and differ most on saturated colours.
+
+    Parameters
+    ----------
+    rgb : array_like, shape (..., 3)
+        Colours in [0, 1] (gamma-encoded, as stored).
 
     Returns
     -------
@@ -379,11 +543,11 @@ def to_gray(rgb: ArrayLike) -> np.ndarray:
     Examples
     --------
     >>> to_gray([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [1.0, 1.0, 1.0]])
-    array([0.299, 0.587, 1.   ])
+    array([0.2126, 0.7152, 1.    ])
     """
     rgb = _unit_array(rgb, "rgb", (..., 3))
     # The weights sum to 1 but rounding can overshoot white by an ulp.
-    return np.asarray(np.minimum(rgb @ np.array(LUMA_WEIGHTS), 1.0))
+    return np.asarray(np.minimum(rgb @ np.array(REC709_WEIGHTS), 1.0))
 
 
 def quantize(image: ArrayLike, levels: int) -> np.ndarray:

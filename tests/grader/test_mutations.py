@@ -601,6 +601,28 @@ add(NB, "rgb_to_hsv", "negative hues not wrapped", _hsv_negative_hue)
 add(NB, "hsv_to_rgb", "bgr order", lambda hsv: K.hsv_to_rgb(hsv)[..., ::-1].copy())
 
 
+def _hsl_is_hsv(rgb):
+    """The notes' "HSV (aka HSL)": HSV's s and v handed in as HSL's s and l."""
+    return K.rgb_to_hsv(rgb)
+
+
+def _hsl_s_over_max(rgb):
+    hsl = K.rgb_to_hsl(rgb)
+    hsl[..., 1] = K.rgb_to_hsv(rgb)[..., 1]
+    return hsl
+
+
+def _hsl_no_range_check(rgb):
+    rgb_ = np.clip(_arr(rgb), 0.0, 1.0)
+    return K.rgb_to_hsl(rgb_)
+
+
+add(NB, "rgb_to_hsl", "colorsys order (h, l, s)", lambda rgb: K.rgb_to_hsl(rgb)[..., [0, 2, 1]])
+add(NB, "rgb_to_hsl", "HSV, the notes' aka", _hsl_is_hsv)
+add(NB, "rgb_to_hsl", "saturation (max - min) / max", _hsl_s_over_max)
+add(NB, "rgb_to_hsl", "out-of-range colours clipped, no ValueError", _hsl_no_range_check)
+
+
 def _hsv_to_rgb_sector_shift(hsv):
     h = _arr(hsv).copy()
     h[..., 0] = (h[..., 0] + 60.0) % 360.0
@@ -625,6 +647,7 @@ add(NB, "lerp_hsv", "interpolates in RGB", _lerp_rgb)
 add(NB, "lerp_hsv", "hue not along the shorter arc", _lerp_long_arc)
 add(NB, "to_gray", "plain average", lambda rgb: _arr(rgb).mean(axis=-1))
 add(NB, "to_gray", "weights in bgr order", lambda rgb: _arr(rgb) @ [0.114, 0.587, 0.299])
+add(NB, "to_gray", "Rec. 601 weights", lambda rgb: _arr(rgb) @ [0.299, 0.587, 0.114])
 add(NB, "quantize", "floor, not round", lambda x, n: np.floor(_arr(x) * (n - 1)) / (n - 1))
 add(
     NB,

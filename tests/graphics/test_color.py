@@ -60,6 +60,43 @@ def test_gamma_rejects_values_outside_unit_interval_and_bad_gamma():
         color.gamma_decode([0.2], gamma=0)
 
 
+def test_srgb_encode_is_linear_near_black_and_an_offset_power_above():
+    low = np.linspace(0.0, 0.0031308, 7)
+    np.testing.assert_allclose(color.srgb_encode(low), 12.92 * low, atol=1e-15)
+    high = np.linspace(0.01, 1.0, 50)
+    np.testing.assert_allclose(
+        color.srgb_encode(high), 1.055 * high ** (1 / 2.4) - 0.055, atol=1e-15
+    )
+    # The two pieces meet: the curve is continuous at the knee.
+    knee = 0.0031308
+    assert 12.92 * knee == pytest.approx(1.055 * knee ** (1 / 2.4) - 0.055, abs=1e-7)
+
+
+def test_srgb_decode_inverts_encode_and_8_bit_codes_round_trip():
+    x = np.linspace(0.0, 1.0, 1001)
+    np.testing.assert_allclose(color.srgb_decode(color.srgb_encode(x)), x, atol=1e-12)
+    codes = np.arange(256) / 255.0
+    np.testing.assert_array_equal(
+        color.to_uint8(color.srgb_encode(color.srgb_decode(codes))), np.arange(256)
+    )
+
+
+def test_srgb_curve_stays_near_the_pure_power_of_1_over_2_2():
+    x = np.linspace(0.0, 1.0, 10001)
+    gap = np.abs(color.srgb_encode(x) - color.gamma_encode(x, 2.2))
+    assert 0.03 < gap.max() < 0.034
+    # Near black they part: the straight segment has slope 12.92, the power an infinite one.
+    assert color.srgb_encode(1e-4) == pytest.approx(12.92e-4)
+    assert color.gamma_encode(1e-4, 2.2) > 10 * color.srgb_encode(1e-4)
+
+
+def test_srgb_rejects_values_outside_unit_interval():
+    with pytest.raises(ValueError, match=r"linear must lie in \[0, 1\]; got -0.1"):
+        color.srgb_encode([0.5, -0.1])
+    with pytest.raises(ValueError, match=r"encoded must lie in \[0, 1\]; got 1.5"):
+        color.srgb_decode(1.5)
+
+
 # --- HSV ------------------------------------------------------------------------
 
 
@@ -189,6 +226,72 @@ def test_hsv_to_rgb_rejects_bad_hue_saturation_and_shape():
         color.hsv_to_rgb([10.0, 0.5])
 
 
+# --- HSL ------------------------------------------------------------------------
+
+
+def colorsys_hsl(rgb: np.ndarray) -> np.ndarray:
+    """colorsys.rgb_to_hls reordered to (h, s, l), h in degrees."""
+    hls = np.array([colorsys.rgb_to_hls(*c) for c in rgb])
+    return hls[:, [0, 2, 1]] * [360.0, 1.0, 1.0]
+
+
+def test_rgb_to_hsl_agrees_with_colorsys_on_random_colours():
+    rgb = np.random.default_rng(0).random((500, 3))
+    got = color.rgb_to_hsl(rgb)
+    expected = colorsys_hsl(rgb)
+    assert np.all(hue_distance(got[:, 0], expected[:, 0]) < 1e-9)
+    np.testing.assert_allclose(got[:, 1:], expected[:, 1:], atol=1e-12)
+
+
+@pytest.mark.parametrize(
+    "rgb",
+    [
+        [1.0, 0.0, 0.0],
+        [0.0, 1.0, 0.0],
+        [0.0, 0.0, 1.0],
+        [1.0, 1.0, 0.0],
+        [0.0, 1.0, 1.0],
+        [1.0, 0.0, 1.0],
+        [0.5, 0.5, 0.5],
+        [0.0, 0.0, 0.0],
+        [1.0, 1.0, 1.0],
+        [1.0, 0.5, 0.5],
+        [0.1, 0.0, 0.05],
+        [0.95, 1.0, 0.9],
+    ],
+)
+def test_rgb_to_hsl_agrees_with_colorsys_on_special_colours(rgb):
+    got = color.rgb_to_hsl(rgb)
+    np.testing.assert_allclose(got, colorsys_hsl(np.array([rgb]))[0], atol=1e-12)
+
+
+def test_hsl_shares_the_hue_of_hsv_but_not_its_value():
+    rgb = np.random.default_rng(2).random((200, 3))
+    hsl, hsv = color.rgb_to_hsl(rgb), color.rgb_to_hsv(rgb)
+    np.testing.assert_array_equal(hsl[:, 0], hsv[:, 0])
+    np.testing.assert_allclose(hsl[:, 2], (rgb.max(axis=1) + rgb.min(axis=1)) / 2, atol=1e-15)
+    # Pure red: V = 1 in HSV, L = 0.5 in HSL; white has both at 1.
+    assert color.rgb_to_hsv([1.0, 0.0, 0.0])[2] == 1.0
+    assert color.rgb_to_hsl([1.0, 0.0, 0.0]).tolist() == [0.0, 1.0, 0.5]
+    assert color.rgb_to_hsl([1.0, 1.0, 1.0]).tolist() == [0.0, 0.0, 1.0]
+
+
+@settings(max_examples=200, deadline=None)
+@given(rgb_arrays)
+def test_rgb_to_hsl_lies_in_its_ranges(rgb):
+    hsl = color.rgb_to_hsl(rgb)
+    assert np.all((hsl[:, 0] >= 0) & (hsl[:, 0] < 360))
+    assert np.all((hsl[:, 1:] >= 0) & (hsl[:, 1:] <= 1))
+
+
+def test_rgb_to_hsl_keeps_leading_shape_and_rejects_bad_input():
+    assert color.rgb_to_hsl(np.zeros((2, 4, 3))).shape == (2, 4, 3)
+    with pytest.raises(ValueError, match=r"rgb must have shape \(\.\.\., 3\); got \(2, 2\)"):
+        color.rgb_to_hsl(np.zeros((2, 2)))
+    with pytest.raises(ValueError, match=r"rgb must lie in \[0, 1\]; got 2"):
+        color.rgb_to_hsl([0.0, 2.0, 0.0])
+
+
 # --- lerp_hsv ---------------------------------------------------------------------
 
 
@@ -235,11 +338,33 @@ def test_lerp_hsv_rejects_t_outside_unit_interval_and_non_broadcasting():
 # --- few colours -------------------------------------------------------------------
 
 
-def test_to_gray_uses_rec601_weights():
+def test_to_gray_is_luma_with_rec709_weights_on_the_encoded_values():
     rgb = np.random.default_rng(0).random((10, 3))
-    expected = 0.299 * rgb[:, 0] + 0.587 * rgb[:, 1] + 0.114 * rgb[:, 2]
+    expected = 0.2126 * rgb[:, 0] + 0.7152 * rgb[:, 1] + 0.0722 * rgb[:, 2]
     np.testing.assert_allclose(color.to_gray(rgb), expected, atol=1e-15)
-    assert color.to_gray([1.0, 1.0, 1.0]) == pytest.approx(1.0)
+    assert color.to_gray([1.0, 1.0, 1.0]) == 1.0
+
+
+def test_luminance_uses_the_same_weights_on_linear_values():
+    rgb = np.random.default_rng(1).random((4, 5, 3))
+    np.testing.assert_allclose(color.luminance(rgb), color.to_gray(rgb), atol=1e-15)
+    assert color.luminance(np.ones((2, 3))).tolist() == [1.0, 1.0]
+
+
+def test_luma_and_encoded_luminance_agree_on_greys_and_part_on_blue():
+    greys = np.repeat(np.linspace(0, 1, 11)[:, None], 3, axis=1)
+    encoded_luminance = color.srgb_encode(color.luminance(color.srgb_decode(greys)))
+    np.testing.assert_allclose(encoded_luminance, color.to_gray(greys), atol=1e-12)
+    blue = np.array([0.0, 0.0, 1.0])
+    assert color.to_gray(blue) == pytest.approx(0.0722)
+    assert color.srgb_encode(color.luminance(blue)) == pytest.approx(0.2979, abs=1e-4)
+
+
+def test_luminance_rejects_wrong_last_dimension_and_encoded_range():
+    with pytest.raises(ValueError, match=r"rgb must have shape \(\.\.\., 3\); got \(3, 4\)"):
+        color.luminance(np.zeros((3, 4)))
+    with pytest.raises(ValueError, match=r"rgb must lie in \[0, 1\]"):
+        color.luminance([0.0, 1.2, 0.0])
 
 
 def test_to_gray_rejects_wrong_last_dimension():
