@@ -2,7 +2,7 @@
 
 Graded (points): ``painters_order`` (2), ``depth_overlaps`` (3),
 ``bsp_order`` (3), ``zbuffer`` (5), ``scanline_render`` (3),
-``scanline_spans`` (3). Not graded on their own: ``bsp_build`` and
+``scanline_spans`` (3), ``clip_polygon_near`` (3). Not graded on their own: ``bsp_build`` and
 ``bsp_back_to_front`` (a tree is graded through what it gives,
 ``bsp_order``) and ``paint`` (the demo's helper).
 
@@ -26,6 +26,14 @@ Graded (points): ``painters_order`` (2), ``depth_overlaps`` (3),
 - ``scanline_spans``: the exact (K, 3) int rows ``(start, end, triangle)``
   of one scan line's covered pieces, cut at every span end (hidden ones
   included) and not merged: what only the active edges give.
+- ``clip_polygon_near``: the (M, 4) clipped polygon, each vertex within
+  ``ATOL`` + ``RTOL``; the vertex order is the stated one up to a cyclic
+  rotation (where the walk starts does not change the polygon; its direction
+  does, so the reverse order fails). Cases touch the near plane at a vertex and
+  along an edge (the tie rule: on the plane is kept, once) and cross it with
+  one or two vertices behind; random convex polygons are seen by a
+  ``perspective`` camera from inside or beside them. It must raise
+  ``ValueError`` for a polygon that is not (N, 4) (one case).
 """
 
 from __future__ import annotations
@@ -37,14 +45,17 @@ import pytest
 
 from grader import hidden
 from grader.compare import (
+    Mismatch,
     assert_close,
     assert_equal_int,
     assert_image_close,
     assert_list,
+    assert_raises,
     assert_tuple,
 )
 from grader.plugin import public, question
-from grader.questions import ATOL, COLOR_ATOL
+from grader.questions import ATOL, COLOR_ATOL, RTOL
+from graphics import camera
 from graphics import visibility as ref
 
 NOTEBOOK = "10_visible_surfaces"
@@ -323,3 +334,84 @@ FLAT_EDGE = np.array([[[1.0, 1.0, 0.3], [5.0, 5.0, 0.3], [9.0, 9.0, 0.3]]])  # z
 def test_scanline_spans(submission, triangles, y, width):
     expected = ref.scanline_spans(triangles, y, width)
     assert_equal_int(submission.scanline_spans(triangles, y, width), expected, shape=expected.shape)
+
+
+# --- Clipping against the near plane: clip space, where it is z = -w ---
+
+TRIANGLE_OUT_1 = np.array([[0.0, 0.0, 1.0, 1.0], [2.0, 0.0, 1.0, 1.0], [0.0, 2.0, -3.0, 1.0]])
+TRIANGLE_OUT_2 = np.array([[0.0, 0.0, 1.0, 2.0], [2.0, 0.0, -4.0, 1.0], [0.0, 2.0, -3.0, 1.0]])
+IN_FRONT = np.array(
+    [[-1.0, -1.0, 0.5, 2.0], [1.0, -1.0, 0.5, 2.0], [1.0, 1.0, 0.7, 2.5], [-1.0, 1.0, 0.7, 2.5]]
+)
+BEHIND = np.array([[0.0, 0.0, -3.0, 1.0], [1.0, 0.0, -3.0, 1.0], [0.0, 1.0, -2.5, 1.0]])
+ON_PLANE_VERTEX = np.array([[0.0, 0.0, -1.0, 1.0], [1.0, 0.0, -3.0, 1.0], [0.0, 1.0, 1.0, 1.0]])
+ON_PLANE_EDGE = np.array(
+    [[0.0, 0.0, -1.0, 1.0], [1.0, 0.0, -1.0, 1.0], [1.0, 1.0, -3.0, 1.0], [0.0, 1.0, -3.0, 1.0]]
+)
+
+
+def _convex_in_view(seed: int, n: int) -> np.ndarray:
+    """A random convex n-gon near a perspective camera, in its clip space (N, 4)."""
+    rng = _hidden(seed)
+    eye = rng.uniform(-1, 1, 3)
+    gaze = rng.normal(size=3)
+    gaze /= np.linalg.norm(gaze)
+    u, v = np.linalg.qr(rng.normal(size=(3, 2)))[0].T
+    angles = np.sort(rng.uniform(0, 2 * np.pi, n))
+    if rng.uniform() < 0.5:
+        angles = angles[::-1]  # the other winding
+    centre = eye + gaze * rng.uniform(0.0, 2.0)  # the polygon passes near the eye
+    radius = rng.uniform(1.0, 3.0)
+    world = centre + radius * (np.cos(angles)[:, None] * u + np.sin(angles)[:, None] * v)
+    m = camera.perspective(rng.uniform(0.5, 1.5), rng.uniform(0.75, 1.5), 0.5, 50.0) @ (
+        camera.look_at(eye, eye + gaze, [0.0, 1.0, 0.0] if abs(gaze[1]) < 0.9 else [1.0, 0.0, 0.0])
+    )
+    return np.column_stack([world, np.ones(n)]) @ m.T
+
+
+def _same_polygon(got, expected):
+    """The same vertices in the same cyclic order, starting anywhere."""
+    __tracebackhide__ = True
+    assert_close(got, expected, shape=expected.shape, atol=np.inf)
+    if len(expected) == 0:
+        return
+    for k in range(len(expected)):
+        rolled = np.roll(got, k, axis=0)
+        if np.allclose(rolled, expected, atol=ATOL, rtol=RTOL):
+            return
+    reverse = np.roll(got[::-1], 1, axis=0)
+    if any(
+        np.allclose(np.roll(reverse, k, 0), expected, atol=ATOL, rtol=RTOL)
+        for k in range(len(expected))
+    ):
+        raise Mismatch(
+            "the vertices are right but in the reverse order: keep the polygon's winding",
+            expected=expected,
+            got=got,
+        )
+    assert_close(got, expected, atol=ATOL, rtol=RTOL)
+
+
+CLIP_CASES = [
+    public(TRIANGLE_OUT_1, id="one vertex behind"),
+    public(IN_FRONT, id="wholly in front"),
+    pytest.param(TRIANGLE_OUT_2, id="two vertices behind"),
+    pytest.param(BEHIND, id="wholly behind"),
+    pytest.param(ON_PLANE_VERTEX, id="a vertex on the plane"),
+    pytest.param(ON_PLANE_EDGE, id="touches the plane along an edge"),
+    pytest.param(TRIANGLE_OUT_1[::-1].copy(), id="one vertex behind, reversed"),
+    pytest.param(_convex_in_view(40, 5), id="random pentagon"),
+    pytest.param(_convex_in_view(41, 8), id="random octagon"),
+    pytest.param(_convex_in_view(42, 12), id="random 12-gon"),
+]
+
+
+@question("clip_polygon_near", points=3)
+@pytest.mark.parametrize("polygon", CLIP_CASES)
+def test_clip_polygon_near(submission, polygon):
+    _same_polygon(submission.clip_polygon_near(polygon), ref.clip_polygon_near(polygon))
+
+
+@question("clip_polygon_near", points=3)
+def test_clip_polygon_near_rejects_a_polygon_that_is_not_n_by_4(submission):
+    assert_raises(submission.clip_polygon_near, np.array([[0.0, 0.0, 1.0]] * 3))

@@ -1306,6 +1306,45 @@ add(NB, "bsp_order", "straddlers not split", _bsp_no_split)
 add(NB, "bsp_order", "front to back", _bsp_front_to_back)
 add(NB, "bsp_order", "node before its far side", _bsp_node_first)
 
+
+def _clip_near(polygon, distance=None, ties_cross=False, t_from_end=False):
+    """Sutherland-Hodgman against z = -w, with one of a learner's slips switched on."""
+    p = _arr(polygon)
+    d = p[:, 2] + p[:, 3] if distance is None else distance(p)
+    out = []
+    for k in range(len(p)):
+        s, e, ds, de = p[k - 1], p[k], d[k - 1], d[k]
+        crosses = (ds >= 0) != (de >= 0) if ties_cross else ds * de < 0
+        if crosses:
+            t = de / (de - ds) if t_from_end else ds / (ds - de)
+            out.append(s + t * (e - s))
+        if de >= 0:
+            out.append(e)
+    return np.array(out).reshape(-1, 4) if len(out) >= 3 else np.empty((0, 4))
+
+
+def _clip_near_drop_only(polygon):
+    p = _arr(polygon)
+    kept = p[p[:, 2] + p[:, 3] >= 0]
+    return kept if len(kept) >= 3 else np.empty((0, 4))
+
+
+add(NB, "clip_polygon_near", "vertices behind dropped, no crossings", _clip_near_drop_only)
+add(NB, "clip_polygon_near", "t from the wrong end", lambda p: _clip_near(p, t_from_end=True))
+add(
+    NB,
+    "clip_polygon_near",
+    "a vertex on the plane emitted twice",
+    lambda p: _clip_near(p, ties_cross=True),
+)
+add(
+    NB,
+    "clip_polygon_near",
+    "tested after the divide (z / w >= -1)",
+    lambda p: _clip_near(p, distance=lambda q: q[:, 2] / q[:, 3] + 1),
+)
+add(NB, "clip_polygon_near", "winding reversed", lambda p: V.clip_polygon_near(p)[::-1].copy())
+
 # --- 11 rasterization ---
 
 NB = "11_rasterization"
