@@ -25,7 +25,7 @@ from IPython.display import display
 from ipywidgets import interactive
 from ipywidgets.widgets.interaction import show_inline_matplotlib_plots
 
-__all__ = ["attempt", "fixed_size_figures", "interact", "note", "wide_label"]
+__all__ = ["attempt", "fixed_margins", "fixed_size_figures", "interact", "note", "wide_label"]
 
 _NOTE_STYLE = (
     "padding: 0.5em 0.8em; border-left: 4px solid {color}; background: {background};"
@@ -67,6 +67,8 @@ def note(text: str, *, error: bool = False) -> None:
     display(_Note(text, error=error))
 
 
+# zlib level of the demos' PNGs: fastest but one, see fixed_size_figures.
+PNG_COMPRESS_LEVEL = 1
 LABEL_WIDTH = "11em"
 CONTROL_WIDTH = "36em"
 
@@ -88,13 +90,17 @@ def wide_label() -> dict[str, dict[str, str]]:
 
 
 def fixed_size_figures() -> None:
-    """Show every inline figure at exactly its ``figsize``, so it keeps its size as sliders move.
+    """Show every inline figure at exactly its ``figsize``, quickly, so sliders redraw fast.
 
     JupyterLab's inline backend crops each figure to its drawn content
     (``bbox_inches="tight"``): a longer title or tick label then changes the
-    picture's size, and the cell's output jumps on every slider move. A demo
-    notebook calls this once in its first demo cell. Outside an IPython kernel
-    with the inline backend it does nothing.
+    picture's size, and the cell's output jumps on every slider move; finding
+    that crop also costs a second layout pass over the figure. The PNG is
+    compressed at zlib level 1 (Pillow's default is 6): on a demo's figure
+    that encodes 3-4 times faster for a file about 10 % larger, which the
+    browser, on the same machine, reads at no cost. A demo notebook calls this
+    once in its first demo cell. Outside an IPython kernel with the inline
+    backend it does nothing.
 
     Examples
     --------
@@ -110,7 +116,80 @@ def fixed_size_figures() -> None:
         return
     config = InlineBackend.instance(parent=shell)
     # Setting the trait makes matplotlib_inline register the figure formatter again.
-    config.print_figure_kwargs = {**config.print_figure_kwargs, "bbox_inches": None}
+    config.print_figure_kwargs = {
+        **config.print_figure_kwargs,
+        "bbox_inches": None,
+        "pil_kwargs": {"compress_level": PNG_COMPRESS_LEVEL},
+    }
+
+
+def fixed_margins(
+    fig: Any,
+    *,
+    left: float = 0.1,
+    right: float = 0.1,
+    bottom: float = 0.1,
+    top: float = 0.3,
+    wspace: float = 0.2,
+    hspace: float = 0.4,
+) -> None:
+    """Place a figure's grid of axes with margins and gaps given in inches.
+
+    ``fig.tight_layout()`` and ``layout="constrained"`` measure every tick
+    label and title before each drawing: on this course's machines that doubles
+    a slider's redraw. A demo's figure keeps one size and one arrangement
+    whatever its sliders say, so its margins can be written once instead. In
+    inches, so one call suits a helper that draws one panel or four.
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+        A figure whose axes come from ``subplots`` (a grid).
+    left, right, bottom, top : float
+        The room between the grid and each edge of the figure, in inches: the
+        tick labels, axis labels and titles live there.
+    wspace, hspace : float
+        The gap between neighbouring axes, across and down, in inches.
+
+    Raises
+    ------
+    ValueError
+        When the margins leave the grid no room.
+
+    Examples
+    --------
+    >>> from matplotlib.figure import Figure
+    >>> fig = Figure(figsize=(8, 4))
+    >>> axes = fig.subplots(1, 2)
+    >>> fixed_margins(fig, left=0.4, right=0.2, bottom=0.4, top=0.4, wspace=0.6)
+    >>> [round(float(v), 3) for v in axes[1].get_position().bounds]
+    [0.55, 0.1, 0.425, 0.8]
+    """
+    width, height = fig.get_size_inches()
+    if left + right >= width or bottom + top >= height:
+        raise ValueError(
+            f"margins must leave room in a {width:g} x {height:g} in figure;"
+            f" got left + right = {left + right:g} in, bottom + top = {bottom + top:g} in"
+        )
+    grid = next((ax.get_subplotspec() for ax in fig.axes if ax.get_subplotspec()), None)
+    rows, columns = (1, 1) if grid is None else grid.get_gridspec().get_geometry()
+    # matplotlib's wspace and hspace are fractions of the average axes' width and height.
+    inner_width, inner_height = width - left - right, height - bottom - top
+    axes_width = (inner_width - (columns - 1) * wspace) / columns
+    axes_height = (inner_height - (rows - 1) * hspace) / rows
+    if axes_width <= 0 or axes_height <= 0:
+        raise ValueError(
+            f"wspace and hspace must leave room for {rows} x {columns} axes;"
+            f" got wspace = {wspace:g} in, hspace = {hspace:g} in"
+        )
+    fig.subplots_adjust(
+        left=left / width,
+        right=1 - right / width,
+        bottom=bottom / height,
+        top=1 - top / height,
+        wspace=wspace / axes_width,
+        hspace=hspace / axes_height,
+    )
 
 
 def attempt(function: Callable[..., Any], *args: Any, **kwargs: Any) -> Any:
