@@ -9,6 +9,11 @@ the browser adds (the comm message, the image decoded and painted) is not in
 these numbers. The goal of the issue is a median of at most 100 ms per
 control at the demo's default size. Dropdowns and check boxes move to their
 next option and back.
+
+Two clocks: the wall time (what a learner waits for) and the kernel's CPU
+time (``time.process_time``). On the course's shared 2-core machine the wall
+time grows with the load other work puts on it; the CPU time hardly does, so
+it is the one to compare between runs made at different loads.
 """
 
 from __future__ import annotations
@@ -53,13 +58,15 @@ def _course_slider_times(repeat):
             start_value, other = control.value, moved(control)
             if other is None:
                 continue
-            samples = []
+            walls, cpus = [], []
             for _ in range(repeat):
                 for value in (other, start_value):
-                    start = time.perf_counter()
+                    start, start_cpu = time.perf_counter(), time.process_time()
                     control.value = value
-                    samples.append(time.perf_counter() - start)
-            found.append([name, control.description or control._kwarg, statistics.median(samples)])
+                    walls.append(time.perf_counter() - start)
+                    cpus.append(time.process_time() - start_cpu)
+            label = control.description or control._kwarg
+            found.append([name, label, statistics.median(walls), statistics.median(cpus)])
     return json.dumps(found)
 
 
@@ -68,8 +75,21 @@ del _course_slider_times
 """
 
 
-def slider_times(path: Path, repeat: int = REPEAT) -> list[tuple[str, str, float]]:
-    """(demo, control, median seconds per redraw) for every control of ``path``'s demos."""
+def slider_times(
+    path: Path, repeat: int = REPEAT, *, clock: str = "wall"
+) -> list[tuple[str, str, float]]:
+    """(demo, control, median seconds per redraw) for every control of ``path``'s demos.
+
+    ``clock`` is ``"wall"`` (elapsed time) or ``"cpu"`` (the kernel's CPU time).
+    """
+    columns = {"wall": 2, "cpu": 3}
+    if clock not in columns:
+        raise ValueError(f"clock must be 'wall' or 'cpu'; got {clock!r}")
+    return [(entry[0], entry[1], entry[columns[clock]]) for entry in _both_times(path, repeat)]
+
+
+def _both_times(path: Path, repeat: int) -> list[tuple[str, str, float, float]]:
+    """(demo, control, median wall seconds, median CPU seconds) per control of ``path``."""
     from tests.notebooks.kernel import notebook_kernel
 
     with notebook_kernel(path) as (kernel, _demos):
@@ -82,11 +102,13 @@ def slider_times(path: Path, repeat: int = REPEAT) -> list[tuple[str, str, float
 def run(table: Table) -> None:
     slowest: list[tuple[float, str]] = []
     for path in sorted((PROJECT / "solutions").glob("[0-9][0-9]_*.ipynb")):
-        times = slider_times(path)
-        if not times:
+        both = _both_times(path, REPEAT)
+        if not both:
             continue
+        times = [(demo, control, wall) for demo, control, wall, _ in both]
         ordered = sorted(t for _, _, t in times)
         median = ordered[len(ordered) // 2]
+        cpu = sorted(c for *_, c in both)[len(both) // 2]
         demo, control, worst = max(times, key=lambda entry: entry[2])
         over = sum(t > GOAL for _, _, t in times)
         row = Row(
@@ -95,7 +117,8 @@ def run(table: Table) -> None:
             "goal",
             GOAL,
             goal="median of the controls' medians <= 1x",
-            note=f"slowest {demo}.{control} {worst * 1e3:.0f} ms; {over} over 100 ms",
+            note=f"CPU {cpu * 1e3:.0f} ms; slowest {demo}.{control} {worst * 1e3:.0f} ms;"
+            f" {over} over 100 ms",
         )
         table.rows.append(row)
         print(table.format_row(row), flush=True)
