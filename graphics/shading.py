@@ -10,7 +10,9 @@ This module follows the lecture in that order:
 
 1. :func:`face_normals` -- one unit normal per triangle, right-hand rule.
 2. :func:`vertex_normals` -- the lecture's five ways of combining the normals
-   of the faces around a vertex.
+   of the faces around a vertex; :func:`split_creases` keeps the edges that are
+   meant to be edges (the notes' "segments supposed to be edges") by giving
+   each side its own copy of the vertex.
 3. :func:`backface_mask` -- the back-face culling test.
 4. :func:`interpolate` -- barycentric interpolation of vertex values, the step
    shared by Gouraud (colours) and Phong (normals) shading.
@@ -30,6 +32,7 @@ from graphics._checks import (
     check_choice,
     check_faces,
     check_points,
+    check_scalar,
     check_vector,
     is_zero_area,
 )
@@ -39,6 +42,7 @@ __all__ = [
     "WEIGHTINGS",
     "face_normals",
     "vertex_normals",
+    "split_creases",
     "backface_mask",
     "interpolate",
 ]
@@ -280,6 +284,97 @@ def vertex_normals(vertices: ArrayLike, faces: ArrayLike, weighting: str = "angl
         sign = np.where(dot_rows(fitted, normals) < 0, -1.0, 1.0)
         normals = fitted * sign[:, None]
     return normals
+
+
+def split_creases(
+    vertices: ArrayLike, faces: ArrayLike, crease_angle: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """Split the vertices along edges sharper than ``crease_angle``, so smooth normals keep them.
+
+    Smooth vertex normals average every face around a vertex, so a cube's
+    corners come out round. Two faces that share an edge are *smooth* across
+    it when the angle between their normals is at most ``crease_angle``;
+    otherwise the edge is a crease. Around each vertex, the faces joined
+    through smooth edges form groups, and each group gets a copy of the
+    vertex of its own. :func:`vertex_normals` of the result then averages
+    within a group only: flat sides stay flat, the creases stay sharp, and a
+    curved surface (its faces a few degrees apart) stays smooth.
+
+    Parameters
+    ----------
+    vertices : array_like, shape (V, 3)
+        Vertex positions.
+    faces : array_like of int, shape (F, 3)
+        Triangles, indices into ``vertices``.
+    crease_angle : float
+        Radians in [0, pi]: 0 splits along every edge between faces that are
+        not coplanar, pi splits nothing.
+
+    Returns
+    -------
+    vertices : numpy.ndarray, shape (V', 3)
+        The positions, one row for each group (copies of the original
+        vertices; a vertex in no face is dropped).
+    faces : numpy.ndarray of int64, shape (F, 3)
+        The same triangles, in the same order and orientation, indexing the
+        new vertices.
+
+    Raises
+    ------
+    ValueError
+        If the mesh is malformed, has a zero-area face, or ``crease_angle``
+        lies outside [0, pi].
+
+    Examples
+    --------
+    A cube's 8 corners become 24 (3 faces meet at each, all at 90 degrees),
+    unless the crease angle lets 90 degrees through:
+
+    >>> from graphics.meshes import cube
+    >>> [len(split_creases(*cube(), np.radians(a))[0]) for a in (30, 89, 91)]
+    [24, 24, 8]
+    """
+    v, f = _check_mesh(vertices, faces)
+    crease_angle = check_scalar(crease_angle, "crease_angle", low=0.0, high=np.pi)
+    normals = face_normals(v, f)
+    count = len(f)
+    # Corner 3 i + k is vertex k of face i; edge k of face i runs from corner k to corner k + 1.
+    start = np.arange(3 * count)
+    end = (start // 3) * 3 + (start + 1) % 3
+    a, b = f.ravel()[start], f.ravel()[end]
+    key = np.minimum(a, b) * len(v) + np.maximum(a, b)
+    order = np.argsort(key, kind="stable")
+    # Neighbouring half-edges in that order with the same key are faces sharing an edge (a
+    # non-manifold edge joins each of its faces to the next).
+    first, second = order[:-1], order[1:]
+    shared = key[first] == key[second]
+    first, second = first[shared], second[shared]
+    # Compared as cosines, with room for rounding: coplanar faces' normals differ by ulps.
+    cosine = dot_rows(normals[first // 3], normals[second // 3])
+    smooth = cosine >= np.cos(crease_angle) - 1e-12
+    first, second = first[smooth], second[smooth]
+    same_way = a[first] == a[second]
+    # Join the two faces' corners at each end of the smooth edge.
+    join_from = np.concatenate([start[first], end[first]])
+    join_to = np.concatenate(
+        [
+            np.where(same_way, start[second], end[second]),
+            np.where(same_way, end[second], start[second]),
+        ]
+    )
+    group = start.copy()
+    # Each pass lowers every joined corner to the smaller label; a vertex's fan of k faces
+    # settles within k passes.
+    while True:
+        lowest = np.minimum(group[join_from], group[join_to])
+        before = group.copy()
+        np.minimum.at(group, join_from, lowest)
+        np.minimum.at(group, join_to, lowest)
+        group = group[group]
+        if np.array_equal(group, before):
+            break
+    _, first_corner, new_index = np.unique(group, return_index=True, return_inverse=True)
+    return v[f.ravel()[first_corner]], new_index.reshape(count, 3).astype(np.int64)
 
 
 def backface_mask(vertices: ArrayLike, faces: ArrayLike, eye: ArrayLike) -> np.ndarray:

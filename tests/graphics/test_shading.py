@@ -14,6 +14,7 @@ from graphics.shading import (
     backface_mask,
     face_normals,
     interpolate,
+    split_creases,
     vertex_normals,
 )
 
@@ -430,3 +431,75 @@ def test_interpolate_scalar_values_at_many_points_match_one_column_values():
     got = interpolate(values, bary)
     assert got.shape == (6,)
     np.testing.assert_allclose(got, interpolate(values[:, None], bary)[:, 0], atol=1e-15)
+
+
+# --- split_creases ------------------------------------------------------------------
+
+
+def _cylinder(sides: int) -> tuple[np.ndarray, np.ndarray]:
+    """A closed cylinder: one shared ring of vertices at each end and a centre on each cap."""
+    angle = 2 * np.pi * np.arange(sides) / sides
+    ring = np.column_stack([np.cos(angle), np.sin(angle)])
+    vertices = np.vstack(
+        [np.column_stack([ring, -np.ones(sides)]), np.column_stack([ring, np.ones(sides)])]
+    )
+    vertices = np.vstack([vertices, [[0.0, 0.0, -1.0], [0.0, 0.0, 1.0]]])
+    k = np.arange(sides)
+    n = (k + 1) % sides
+    bottom, top = 2 * sides, 2 * sides + 1
+    faces = np.concatenate(
+        [
+            np.column_stack([k, n, n + sides]),
+            np.column_stack([k, n + sides, k + sides]),
+            np.column_stack([np.full(sides, bottom), n, k]),
+            np.column_stack([np.full(sides, top), k + sides, n + sides]),
+        ]
+    )
+    return vertices, faces
+
+
+@pytest.mark.parametrize("degrees", [0.0, 10.0, 45.0, 89.0, 91.0, 180.0])
+def test_split_creases_keeps_every_triangle_where_it_was(degrees):
+    for mesh in (meshes.cube(), _cylinder(12), meshes.uv_sphere(5, 10)):
+        vertices, faces = split_creases(*mesh, np.radians(degrees))
+        np.testing.assert_array_equal(vertices[faces], mesh[0][mesh[1]])
+        np.testing.assert_allclose(face_normals(vertices, faces), face_normals(*mesh), atol=1e-15)
+
+
+def test_split_cube_has_flat_sides_and_unsplit_cube_round_corners():
+    vertices, faces = split_creases(*meshes.cube(), np.radians(45))
+    assert len(vertices) == 24
+    corner_normals = vertex_normals(vertices, faces)[faces]
+    expected = np.repeat(face_normals(vertices, faces)[:, None, :], 3, axis=1)
+    np.testing.assert_allclose(corner_normals, expected, atol=1e-12)
+    vertices, faces = split_creases(*meshes.cube(), np.radians(120))
+    assert len(vertices) == 8
+    np.testing.assert_allclose(
+        np.abs(vertex_normals(vertices, faces)), np.full((8, 3), 1 / np.sqrt(3)), atol=1e-12
+    )
+
+
+def test_split_cylinder_keeps_the_side_smooth_and_the_rims_sharp():
+    sides = 12  # neighbouring side faces are 30 degrees apart, the rims 90
+    vertices, faces = split_creases(*_cylinder(sides), np.radians(45))
+    # Each rim vertex: one copy for the side, one for its cap; plus the two cap centres.
+    assert len(vertices) == 4 * sides + 2
+    normals = vertex_normals(vertices, faces)
+    side = faces[: 2 * sides]
+    radial = vertices[side][..., :2] / np.linalg.norm(vertices[side][..., :2], axis=-1)[..., None]
+    np.testing.assert_allclose(normals[side][..., :2], radial, atol=1e-12)
+    np.testing.assert_allclose(normals[side][..., 2], 0.0, atol=1e-12)
+    caps = faces[2 * sides :]
+    np.testing.assert_allclose(np.abs(normals[caps][..., 2]), 1.0, atol=1e-12)
+
+
+def test_split_creases_at_zero_keeps_coplanar_faces_together():
+    vertices, faces = split_creases(*meshes.plane(2.0, 4), 0.0)
+    assert len(vertices) == len(meshes.plane(2.0, 4)[0])
+
+
+def test_split_creases_rejects_an_angle_outside_zero_to_pi():
+    with pytest.raises(ValueError, match=r"crease_angle must be a number in \[0, 3.14159"):
+        split_creases(*meshes.cube(), 4.0)
+    with pytest.raises(ValueError, match=r"crease_angle must be a number in \[0, .*; got -0.1"):
+        split_creases(*meshes.cube(), -0.1)
