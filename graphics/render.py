@@ -179,6 +179,12 @@ def clip_near(
     ValueError
         If a shape is wrong or an index is out of range.
 
+    See Also
+    --------
+    graphics.visibility.clip_polygon_near : the same cut for one convex polygon, by
+        Sutherland–Hodgman (what notebook 10 grades); a triangle's pieces here are a fan
+        of its polygon there.
+
     Examples
     --------
     A triangle with one vertex behind the near plane (``z + w < 0``) becomes
