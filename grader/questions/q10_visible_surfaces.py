@@ -375,21 +375,19 @@ def _same_polygon(got, expected):
     assert_close(got, expected, shape=expected.shape, atol=np.inf)
     if len(expected) == 0:
         return
-    for k in range(len(expected)):
-        rolled = np.roll(got, k, axis=0)
-        if np.allclose(rolled, expected, atol=ATOL, rtol=RTOL):
-            return
-    reverse = np.roll(got[::-1], 1, axis=0)
-    if any(
-        np.allclose(np.roll(reverse, k, 0), expected, atol=ATOL, rtol=RTOL)
-        for k in range(len(expected))
+    # Start the answer's walk at its vertex nearest the reference's first one.
+    start = int(np.argmin(np.abs(got - expected[0]).max(axis=1)))
+    rolled = np.roll(got, -start, axis=0)
+    backwards = np.roll(got[::-1], start + 1 - len(got), axis=0)
+    if not np.allclose(rolled, expected, atol=ATOL, rtol=RTOL) and np.allclose(
+        backwards, expected, atol=ATOL, rtol=RTOL
     ):
         raise Mismatch(
             "the vertices are right but in the reverse order: keep the polygon's winding",
             expected=expected,
             got=got,
         )
-    assert_close(got, expected, atol=ATOL, rtol=RTOL)
+    assert_close(rolled, expected, atol=ATOL, rtol=RTOL)
 
 
 CLIP_CASES = [

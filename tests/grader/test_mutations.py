@@ -1549,6 +1549,17 @@ def test_an_exception_subclassing_the_expected_one_keeps_full_marks():
     assert question.score == question.points
 
 
+def test_a_clipped_polygon_walked_from_another_vertex_keeps_full_marks():
+    """Where Sutherland-Hodgman's walk starts does not change the polygon: any rotation passes."""
+    notebook = "10_visible_surfaces"
+    namespace = dict(reference_namespace(notebook))
+    namespace["clip_polygon_near"] = lambda p: np.roll(visibility.clip_polygon_near(p), 1, axis=0)
+    result = run_suite(notebook, NamespaceSubmission(namespace), questions=["clip_polygon_near"])
+    question = result.question("clip_polygon_near")
+    assert [c.message for c in question.cases if not c.passed] == []
+    assert question.score == question.points
+
+
 @pytest.mark.parametrize("notebook", NOTEBOOKS)
 def test_every_question_has_a_mutation(notebook):
     mutated = {m.question for m in MUTATIONS if m.notebook == notebook}
