@@ -13,7 +13,9 @@ lights, where every intensity and coefficient is an RGB triple and the
 equation holds per channel. :func:`phong_intensity` is the equation;
 :class:`Light`, :class:`Material` and :func:`shade` apply it to many points
 and several lights. All of them, and :func:`graphics.render.render` through
-:func:`shade_rows`, share one lighting kernel, :func:`lambert_and_highlight`.
+:func:`shade_rows` and :func:`light_rows` (the same without the argument
+checks, for a caller that lights in batches), share one lighting kernel,
+:func:`lambert_and_highlight`.
 
 As the errata say, a light behind the surface gives nothing: the model uses
 ``max(0, l·n)`` and ``max(0, v·r)``, and no specular term where ``l·n <= 0``.
@@ -45,6 +47,7 @@ __all__ = [
     "Material",
     "shade",
     "shade_rows",
+    "light_rows",
     "check_lighting",
     "lambert_and_highlight",
 ]
@@ -573,9 +576,39 @@ def shade_rows(
            [0.25]])
     """
     points = check_array(points, "points", (3, "N"))
-    unit = _unit(check_array(normals, "normals", (3, points.shape[1])), "normals")
+    normals = check_array(normals, "normals", (3, points.shape[1]))
     eye = check_vector(eye, "eye", 3)
-    lights = check_lighting(lights, material)
+    return light_rows(points, normals, eye, check_lighting(lights, material), material)
+
+
+def light_rows(
+    points: np.ndarray,
+    normals: np.ndarray,
+    eye: np.ndarray,
+    lights: list[Light],
+    material: Material,
+) -> np.ndarray:
+    """:func:`shade_rows` on arguments its caller has checked: the lighting alone.
+
+    For a caller that lights one scene in many batches, as
+    :func:`graphics.render.render` lights its fragments a few thousand at a
+    time: ``points`` and ``normals`` are finite float64 arrays (3, N),
+    ``eye`` a float64 array (3,), ``lights`` the list
+    :func:`check_lighting` returns. What depends on the geometry is still
+    checked: a zero normal, or a point on the eye or on a light, raises as
+    in :func:`shade`.
+
+    Examples
+    --------
+    >>> light = Light([0.0, 0.0, 2.0], ambient=0.0)
+    >>> material = Material(ka=0.0, kd=[0.5, 0.0, 0.0], ks=0.25)
+    >>> up = np.array([[0.0], [0.0], [1.0]])
+    >>> light_rows(np.zeros((3, 1)), up, np.array([0.0, 0.0, 5.0]), [light], material)
+    array([[0.75],
+           [0.25],
+           [0.25]])
+    """
+    unit = _unit(normals, "normals")
     out = np.empty(points.shape)
     # Chunks small enough for the temporaries to stay in cache: each term is
     # a cheap pass over the points, so memory traffic sets the time.

@@ -30,8 +30,9 @@ the order of the lecture:
    the screen).
 6. **Z-buffer**: per pixel the fragment of smallest depth wins.
 7. **Shade** only the winning fragments (deferred shading), a few thousand
-   at a time, with :func:`graphics.illumination.shade_rows`
-   (:func:`graphics.illumination.shade` on component rows): ``"flat"`` lights
+   at a time, with :func:`graphics.illumination.light_rows`
+   (:func:`graphics.illumination.shade` on component rows, the arguments
+   checked once for all the chunks): ``"flat"`` lights
    each face once at its centroid with its face normal, ``"gouraud"`` lights
    the vertices and interpolates the colours, ``"phong"`` interpolates world
    positions and normals and lights every pixel. An attribute is
@@ -80,7 +81,7 @@ from graphics._checks import (
 )
 from graphics._geometry import cross_columns, dot_columns, twice_area
 from graphics.camera import ndc_to_pixel
-from graphics.illumination import Light, Material, check_lighting, shade_rows
+from graphics.illumination import Light, Material, check_lighting, light_rows, shade_rows
 from graphics.rasterization import fill_triangles_rows
 from graphics.shading import face_normals, vertex_normals
 from graphics.textures import sample_bilinear
@@ -711,7 +712,7 @@ def _shade(
         if shading == "phong":
             try:
                 lit = [
-                    shade_rows(values[:3], values[3:6], scene.eye, scene.lights, m)
+                    light_rows(values[:3], values[3:6], scene.eye, scene.lights, m)
                     for m in materials
                 ]
             except ValueError:

@@ -15,6 +15,7 @@ from graphics.illumination import (
     attenuation,
     check_lighting,
     lambert_and_highlight,
+    light_rows,
     phong_intensity,
     reflect,
     shade,
@@ -457,6 +458,26 @@ def test_shade_rows_is_shade_on_component_rows():
 def test_shade_rows_rejects_points_as_rows_of_three():
     with pytest.raises(ValueError, match=r"points must have shape \(3, N\); got \(2, 4\)"):
         shade_rows(np.zeros((2, 4)), np.zeros((2, 4)), UP, [], Material())
+
+
+def test_light_rows_is_shade_rows_on_checked_arguments():
+    rng = np.random.default_rng(2)
+    points, normals = rng.normal(size=(3, 40)), rng.normal(size=(3, 40))
+    lights = [Light([3.0, 4.0, 5.0], attenuation=(0.5, 0.1, 0.02)), Light([-4.0, 1.0, 2.0])]
+    material = Material(ks=[0.2, 0.5, 0.9], shininess=12.0)
+    eye = np.array([0.0, 0.0, 8.0])
+    expected = shade_rows(points, normals, eye, lights, material)
+    np.testing.assert_allclose(light_rows(points, normals, eye, lights, material), expected)
+
+
+def test_light_rows_still_rejects_a_point_on_a_light_and_a_zero_normal():
+    points = np.array([[0.0, 1.0], [0.0, 1.0], [0.0, 1.0]])
+    up = np.array([[0.0, 0.0], [0.0, 0.0], [1.0, 1.0]])
+    eye = np.array([0.0, 0.0, 8.0])
+    with pytest.raises(ValueError, match="light.position - points must be non-zero.* 1"):
+        light_rows(points, up, eye, [Light([1.0, 1.0, 1.0])], Material())
+    with pytest.raises(ValueError, match="normals must be non-zero.* 0"):
+        light_rows(points, np.zeros((3, 2)), eye, [Light([5.0, 5.0, 5.0])], Material())
 
 
 @pytest.mark.parametrize("shininess", [0.0, 1.0, 7.5, 32.0, 100.0])
