@@ -68,6 +68,32 @@ def test_near_plane_maps_to_ndc_minus_one_and_far_to_plus_one():
     np.testing.assert_allclose(far[0, 2], 1.0, atol=1e-12)
 
 
+def test_window_depth_is_half_z_ndc_plus_one():
+    from graphics.render import viewport
+
+    np.testing.assert_allclose(viewport([[0.0, 0.0, -1.0], [0.0, 0.0, 1.0]], 4, 4)[:, 2], [0, 1])
+
+
+def test_near_clipping_keeps_z_plus_w_at_least_zero_and_cuts_at_w_near():
+    # near = 1, far = 3: the near plane's z + w is exactly 0 in floating point.
+    projection = camera.perspective(np.radians(60.0), 1.0, 1.0, 3.0)
+    # Camera space: vertex 0 on the near plane, vertex 1 in front, vertex 2 behind the eye.
+    points = np.array([[0.0, 0.0, -1.0, 1.0], [1.0, 0.0, -2.0, 1.0], [0.0, 1.0, 2.0, 1.0]])
+    clip = points @ projection.T
+    assert clip[0, 2] + clip[0, 3] == 0.0
+    clipped = visibility.clip_polygon_near(clip)
+    assert len(clipped) == 3  # vertex 0 kept once, vertex 1, one cut on edge 1 -> 2
+    np.testing.assert_array_equal(clipped[:2], clip[:2])
+    np.testing.assert_allclose(clipped[2, 3], 1.0)  # on the near plane, w = near
+
+
+def test_the_course_samples_a_pixel_half_a_pixel_from_opengl():
+    course, _ = camera.pixel_to_ndc(np.arange(4), 0, 4, 4)
+    opengl, _ = camera.pixel_to_ndc(np.arange(4) + 0.5, 0.5, 4, 4)
+    np.testing.assert_allclose(course, [-1.0, -0.5, 0.0, 0.5])
+    np.testing.assert_allclose(opengl, [-0.75, -0.25, 0.25, 0.75])
+
+
 def test_window_origin_is_top_left_with_y_down():
     np.testing.assert_allclose(camera.pixel_to_ndc(0, 0, 1000, 1000), (-1.0, 1.0))
     np.testing.assert_allclose(camera.pixel_to_ndc(500, 250, 1000, 1000), (0.0, 0.5))
