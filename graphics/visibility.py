@@ -848,7 +848,9 @@ def clip_polygon_near(polygon: ArrayLike) -> np.ndarray:
     2. then emit ``e`` if ``d_e >= 0``.
 
     Ties: a vertex on the plane (``d = 0``) is kept, and no crossing is made
-    next to it, so no vertex appears twice. The result keeps the polygon's
+    next to it, so no vertex appears twice. (That is ``d`` as computed: a
+    vertex meant to lie on the plane that rounding left a hair behind it gets
+    a crossing a hair away instead.) The result keeps the polygon's
     winding. Fewer than three vertices left is no polygon (the input only
     touches the plane, or lies behind it): the result is then empty.
 
