@@ -13,6 +13,10 @@ the pixels shaded and matplotlib's mostly with the triangles:
 * *large*: our camera at distance 2.6, where the sphere fills about 80 % of
   the image; matplotlib's axes are zoomed (``set_box_aspect(..., zoom=)``)
   to draw it as large.
+
+Eleven turns each (ours, theirs, ours, ...): a call of ours takes a tenth of
+one of matplotlib's, so on a shared machine a change of load falls on one
+turn of theirs and several of ours; more turns make the median steadier.
 """
 
 from __future__ import annotations
@@ -96,7 +100,7 @@ def run(table) -> None:
             goal="<= 0.2x",
             note=f"{covered} pixels shaded; matplotlib's sphere covers {theirs}; "
             f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores",
-            repeat=5,
+            repeat=11,
         )
         seconds = row.ours
         print(
