@@ -146,6 +146,17 @@ def test_hsv_value_is_max_not_hsl_lightness():
     np.testing.assert_allclose(color.rgb_to_hsv(np.array([1.0, 0.0, 0.0]))[2], 1.0)
 
 
+def test_hsl_is_returned_as_h_s_l_with_hsv_hue():
+    # Pink: HSV (0, 0.5, 1); HSL (0, 1, 0.75), where colorsys would say (0, 0.75, 1).
+    np.testing.assert_allclose(color.rgb_to_hsl([1.0, 0.5, 0.5]), [0.0, 1.0, 0.75])
+
+
+def test_grey_is_luma_with_rec709_weights_on_encoded_values():
+    np.testing.assert_allclose(color.to_gray(np.eye(3)), [0.2126, 0.7152, 0.0722])
+    # Luminance: the same weights, meant for linear values.
+    np.testing.assert_allclose(color.luminance(np.eye(3)), color.to_gray(np.eye(3)))
+
+
 @pytest.mark.parametrize(
     ("call", "dtype"),
     [
