@@ -24,12 +24,13 @@ pytestmark = pytest.mark.slow
 
 ROOT = Path(__file__).resolve().parents[2]
 PRESSES = 7
-# (notebook, slider label): the slowest sliders of issue 13 and one of each kind of figure.
+# (notebook, slider label, which of the sliders with that label): the slowest sliders of
+# issue 13 and one of each kind of figure.
 SLIDERS = [
-    ("02_transformations_3d.ipynb", "about x (°)"),
-    ("07_illumination.ipynb", "ambient ka"),
-    ("10_visible_surfaces.ipynb", "eye elevation (°)"),
-    ("11_rasterization.ipynb", "start x"),
+    ("02_transformations_3d.ipynb", "about x (°)", 0),
+    ("07_illumination.ipynb", "ambient ka", 0),
+    ("10_visible_surfaces.ipynb", "eye elevation (°)", 0),
+    ("11_rasterization.ipynb", "start x", 0),  # show_lines' (show_endpoint_order's is 1)
 ]
 
 # Arm the page for one key press on `handle`: the time it is pressed, the time the new figure
@@ -54,11 +55,11 @@ ARM_JS = """
 """
 
 
-def _press_times(page, label: str, presses: int) -> list[float]:
+def _press_times(page, label: str, which: int, presses: int) -> list[float]:
     """Milliseconds from key press to painted figure, for ``presses`` presses on one slider."""
-    slider = page.locator(".widget-slider", has=page.locator(".widget-label", has_text=label))
-    assert slider.count() == 1, f"{label!r}: {slider.count()} sliders have this label, not 1"
-    handle = slider.locator(".noUi-handle")
+    sliders = page.locator(".widget-slider", has=page.locator(".widget-label", has_text=label))
+    assert sliders.count() > which, f"{label!r}: {sliders.count()} sliders have this label"
+    handle = sliders.nth(which).locator(".noUi-handle")
     handle.scroll_into_view_if_needed()
     handle.focus()
     at_max = handle.get_attribute("aria-valuenow") == handle.get_attribute("aria-valuemax")
@@ -84,12 +85,12 @@ def _press_times(page, label: str, presses: int) -> list[float]:
     return times
 
 
-@pytest.mark.parametrize(("notebook", "label"), SLIDERS, ids=[s[1] for s in SLIDERS])
-def test_key_press_to_new_figure(page, lab_url, lab_root, open_and_run_all, notebook, label):
+@pytest.mark.parametrize(("notebook", "label", "which"), SLIDERS, ids=[s[1] for s in SLIDERS])
+def test_key_press_to_new_figure(page, lab_url, lab_root, open_and_run_all, notebook, label, which):
     source = Path(os.environ.get("SLIDER_LATENCY_FROM", ROOT / "solutions"))
     shutil.copy(source / notebook, lab_root / notebook)
     open_and_run_all(page, lab_url, notebook)
-    times = _press_times(page, label, PRESSES)
+    times = _press_times(page, label, which, PRESSES)
     assert len(times) == PRESSES and all(t > 0 for t in times), times
     load = os.getloadavg()[0]
     print(
