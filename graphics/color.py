@@ -10,7 +10,7 @@ The lecture's order:
    :func:`hsv_to_rgb`), which is good for interpolation because hue moves on
    its own (:func:`lerp_hsv`). HSV is not HSL (the notes' "aka HSL" is
    wrong): V is ``max(r, g, b)``, HSL's L is ``(max + min) / 2``
-   (:func:`rgb_to_hsl`).
+   (:func:`rgb_to_hsl`). For print, ink: :func:`rgb_to_cmyk`.
 3. Working with few colours: grey as luma (:func:`to_gray`, the course's one
    grey; :func:`luminance` is its linear-light counterpart), uniform quantization
    (:func:`quantize`), lookup tables (:func:`nearest_palette`,
@@ -45,6 +45,7 @@ __all__ = [
     "rgb_to_hsv",
     "hsv_to_rgb",
     "rgb_to_hsl",
+    "rgb_to_cmyk",
     "lerp_hsv",
     "luminance",
     "to_gray",
@@ -420,6 +421,47 @@ def rgb_to_hsl(rgb: ArrayLike) -> np.ndarray:
     room = 2.0 * np.minimum(lightness, 1.0 - lightness)
     saturation = np.where(delta > 0.0, delta / np.where(room > 0.0, room, 1.0), 0.0)
     return np.stack([hsv[..., 0], np.minimum(saturation, 1.0), lightness], axis=-1)
+
+
+def rgb_to_cmyk(rgb: ArrayLike) -> np.ndarray:
+    """Convert RGB colours to the four inks of print, CMYK, with full black replacement.
+
+    Ink subtracts from white paper: cyan, magenta and yellow are ``1 - r``,
+    ``1 - g``, ``1 - b``. The grey part the three share,
+    ``k = 1 - max(r, g, b)``, is printed in black, and each coloured ink
+    keeps the rest, rescaled: ``c = (1 - r - k) / (1 - k)`` (likewise m, y);
+    for black (``k = 1``) the coloured inks are 0. The print shows
+    ``r = (1 - c)(1 - k)``, so the conversion loses nothing.
+
+    Parameters
+    ----------
+    rgb : array_like, shape (..., 3)
+        Colours with r, g, b in [0, 1].
+
+    Returns
+    -------
+    numpy.ndarray, shape (..., 4)
+        (c, m, y, k), each in [0, 1].
+
+    Raises
+    ------
+    ValueError
+        If the last dimension is not 3 or a value lies outside [0, 1].
+
+    Examples
+    --------
+    >>> rgb_to_cmyk([[1.0, 0.0, 0.0], [0.0, 0.0, 0.0], [1.0, 1.0, 1.0], [0.5, 0.25, 0.5]])
+    array([[0. , 1. , 1. , 0. ],
+           [0. , 0. , 0. , 1. ],
+           [0. , 0. , 0. , 0. ],
+           [0. , 0.5, 0. , 0.5]])
+    """
+    rgb = _unit_array(rgb, "rgb", (..., 3))
+    largest = rgb.max(axis=-1, keepdims=True)
+    k = 1.0 - largest
+    # (1 - rgb - k) / (1 - k) is (max - rgb) / max; black (max = 0) gets no coloured ink.
+    inks = np.where(largest > 0.0, (largest - rgb) / np.where(largest > 0.0, largest, 1.0), 0.0)
+    return np.concatenate([inks, k], axis=-1)
 
 
 def lerp_hsv(c0: ArrayLike, c1: ArrayLike, t: ArrayLike) -> np.ndarray:

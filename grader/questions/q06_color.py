@@ -2,17 +2,19 @@
 
 Graded (points): ``intensity_levels`` (1), ``gamma_encode`` (1),
 ``gamma_decode`` (1), ``rgb_to_hsv`` (3), ``hsv_to_rgb`` (3), ``rgb_to_hsl``
-(2), ``lerp_hsv`` (2), ``to_gray`` (1), ``quantize`` (1), ``nearest_palette`` (2),
-``apply_palette`` (1), ``median_cut`` (2), ``to_uint8`` (1), ``pack_rgba``
-(1), ``alpha_over`` (2), ``bayer_matrix`` (2), ``dither_ordered`` (2),
-``dither_floyd_steinberg`` (3), ``halftone`` (2). Not graded:
+(2), ``rgb_to_cmyk`` (1), ``lerp_hsv`` (2), ``to_gray`` (1), ``quantize`` (1),
+``nearest_palette`` (2), ``apply_palette`` (1), ``median_cut`` (2), ``to_uint8``
+(1), ``pack_rgba`` (1), ``alpha_over`` (2), ``bayer_matrix`` (2),
+``dither_ordered`` (2), ``dither_floyd_steinberg`` (3), ``halftone`` (2). Not graded:
 ``from_uint8``, ``unpack_rgba`` (one-line inverses).
 
 - Colours, intensities, HSV and HSL within ``COLOR_ATOL`` = 1e-6 (h in
   degrees, so 1e-6 of a degree); greys have h = 0 and s = 0. ``rgb_to_hsl``
   returns (h, s, l), in that order (not colorsys's h, l, s), and must raise
   ``ValueError`` for a colour outside [0, 1] (HSL's saturation would come out
-  above 1 or negative, silently). ``lerp_hsv`` cases avoid
+  above 1 or negative, silently). ``rgb_to_cmyk`` returns (c, m, y, k) with
+  full black replacement, k = 1 - max(r, g, b); black is (0, 0, 0, 1), never
+  a division by zero. ``lerp_hsv`` cases avoid
   the two conventions the contract leaves open (exactly opposite hues, grey
   endpoints).
 - Integer answers exactly: ``nearest_palette`` (int indices), ``to_uint8``
@@ -201,6 +203,24 @@ def test_rgb_to_hsl(submission, rgb):
 @pytest.mark.parametrize("rgb", [pytest.param(np.array([0.5, 1.5, 0.0]), id="above 1")])
 def test_rgb_to_hsl_rejects(submission, rgb):
     assert_raises(submission.rgb_to_hsl, rgb)
+
+
+@question("rgb_to_cmyk", points=1)
+@pytest.mark.parametrize(
+    "rgb",
+    [
+        public(
+            np.array([[1.0, 0.0, 0.0], [0.0, 0.0, 0.0], [1.0, 1.0, 1.0], [0.5, 0.25, 0.5]]),
+            id="red, black, white, purple",
+        ),
+        pytest.param(PRIMARIES, id="primaries and secondaries"),
+        pytest.param(GREYS, id="greys"),
+        pytest.param(_hidden(48).uniform(0, 1, (30, 3)), id="random"),
+        pytest.param(_hidden(49).uniform(0, 1, (3, 4, 3)), id="image"),
+    ],
+)
+def test_rgb_to_cmyk(submission, rgb):
+    _close(submission.rgb_to_cmyk(rgb), ref.rgb_to_cmyk(rgb))
 
 
 @question("lerp_hsv", points=2)

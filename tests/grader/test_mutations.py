@@ -623,6 +623,28 @@ add(NB, "rgb_to_hsl", "saturation (max - min) / max", _hsl_s_over_max)
 add(NB, "rgb_to_hsl", "out-of-range colours clipped, no ValueError", _hsl_no_range_check)
 
 
+def _cmy_without_black(rgb):
+    return np.concatenate([1.0 - _arr(rgb), np.zeros(_arr(rgb).shape[:-1] + (1,))], axis=-1)
+
+
+def _cmyk_black_unguarded(rgb):
+    rgb_ = _arr(rgb)
+    k = 1.0 - rgb_.max(axis=-1, keepdims=True)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.concatenate([(1.0 - rgb_ - k) / (1.0 - k), k], axis=-1)
+
+
+def _cmyk_k_from_min(rgb):
+    rgb_ = _arr(rgb)
+    k = 1.0 - rgb_.min(axis=-1, keepdims=True)
+    return np.concatenate([np.clip(1.0 - rgb_ - k, 0, 1), k], axis=-1)
+
+
+add(NB, "rgb_to_cmyk", "plain CMY, no black ink", _cmy_without_black)
+add(NB, "rgb_to_cmyk", "black divides by zero (NaN)", _cmyk_black_unguarded)
+add(NB, "rgb_to_cmyk", "k = 1 - min", _cmyk_k_from_min)
+
+
 def _hsv_to_rgb_sector_shift(hsv):
     h = _arr(hsv).copy()
     h[..., 0] = (h[..., 0] + 60.0) % 360.0

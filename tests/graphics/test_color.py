@@ -292,6 +292,33 @@ def test_rgb_to_hsl_keeps_leading_shape_and_rejects_bad_input():
         color.rgb_to_hsl([0.0, 2.0, 0.0])
 
 
+# --- CMYK -----------------------------------------------------------------------
+
+
+def test_rgb_to_cmyk_prints_the_same_colour():
+    rgb = np.random.default_rng(3).random((300, 3))
+    cmyk = color.rgb_to_cmyk(rgb)
+    printed = (1.0 - cmyk[:, :3]) * (1.0 - cmyk[:, 3:])
+    np.testing.assert_allclose(printed, rgb, atol=1e-12)
+    assert np.all((cmyk >= 0.0) & (cmyk <= 1.0))
+    # Full black replacement: one coloured ink is always 0.
+    np.testing.assert_allclose(cmyk[:, :3].min(axis=1), 0.0, atol=1e-15)
+
+
+def test_rgb_to_cmyk_black_white_and_greys():
+    np.testing.assert_array_equal(color.rgb_to_cmyk([0.0, 0.0, 0.0]), [0.0, 0.0, 0.0, 1.0])
+    np.testing.assert_array_equal(color.rgb_to_cmyk([1.0, 1.0, 1.0]), [0.0, 0.0, 0.0, 0.0])
+    np.testing.assert_allclose(color.rgb_to_cmyk([0.3, 0.3, 0.3]), [0.0, 0.0, 0.0, 0.7])
+    assert color.rgb_to_cmyk(np.zeros((2, 5, 3))).shape == (2, 5, 4)
+
+
+def test_rgb_to_cmyk_rejects_bad_input():
+    with pytest.raises(ValueError, match=r"rgb must have shape \(\.\.\., 3\); got \(4,\)"):
+        color.rgb_to_cmyk([0.1, 0.2, 0.3, 0.4])
+    with pytest.raises(ValueError, match=r"rgb must lie in \[0, 1\]; got -0.5"):
+        color.rgb_to_cmyk([0.1, -0.5, 0.3])
+
+
 # --- lerp_hsv ---------------------------------------------------------------------
 
 
