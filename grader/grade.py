@@ -303,7 +303,8 @@ def grade_job(job: Job, settings: Settings) -> SubmissionResult:
         questions=list(run.questions) if run else [],
         warnings=[*job.warnings, *graded.warnings, *(run.warnings if run else ())],
         error=graded.error or (run.error if run else None),
-        sandbox=run.sandbox if run else None,
+        # No run: the child never answered; the mode that was tried is still worth saying.
+        sandbox=run.sandbox if run else (settings.sandbox if job.error is None else None),
         walls=list(run.walls) if run else [],
         seconds=time.monotonic() - started,
     )

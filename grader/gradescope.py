@@ -39,7 +39,6 @@ import sys
 import time
 import zipfile
 from collections.abc import Sequence
-from dataclasses import replace
 from pathlib import Path
 
 from grader.isolation import DEFAULT_TIMEOUT
@@ -358,9 +357,6 @@ def run_autograder(
         else:
             job = Job(str(path), "submission", name)
         result = grade_job(job, settings)
-        if result.sandbox is None and job.error is None:
-            # The sandbox could not start: the mode that was tried is still worth saying.
-            result = replace(result, sandbox=sandbox)
         results.append(result)
         print(submission_text(result))
     report.write(

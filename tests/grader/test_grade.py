@@ -46,6 +46,21 @@ def test_a_notebook_plan_had_to_open_is_graded_from_that_one_reading(tmp_path):
     assert result.total == result.max > 0
 
 
+def test_a_sandbox_that_cannot_start_still_names_the_mode_that_was_tried(tmp_path):
+    from grader.sandbox import Limits, method
+
+    path = write(tmp_path / "90_toy.ipynb", TOY_CORRECT)
+    mode = method()
+    settings = grade.Settings(  # 8 MiB of address space: no Python starts in it
+        limits=Limits(memory=8 << 20), sandbox=mode, suites_dir=str(SUITES)
+    )
+    result = grade.grade_job(grade.Job(str(path), "alice", "90_toy"), settings)
+    assert result.error.startswith("the sandbox could not start")
+    assert (result.sandbox, result.total) == (mode, 0.0)
+    unreadable = grade.Job(str(path), "alice", "90_toy", error="x.ipynb: gone")
+    assert grade.grade_job(unreadable, settings).sandbox == "none"  # no child was tried
+
+
 def test_a_notebook_of_no_known_suite_is_an_error_row(tmp_path):
     write(tmp_path / "essay.ipynb")
     [(name, notebook, error)] = _plan(tmp_path)
