@@ -1,9 +1,12 @@
-"""In a real JupyterLab in a real Chromium: clicking a rendered scene picks a triangle.
+"""In a real JupyterLab in a real Chromium: clicking and dragging on a picture widget.
 
 Notebook 04's click demo shows the scene as an ``ipywidgets.Image`` and listens for
 clicks with ipyevents. A click on a pixel must name, and light up, the triangle that
 the reference's ``graphics.picking.pick`` returns for that pixel's ray. The scene and the
 camera are read from the notebook's own cells, so the test follows the notebook.
+
+Notebook 11's grid takes mouse presses, moves and releases: dragging an endpoint must
+redraw exactly the pixels of the reference's ``graphics.rasterization.line_midpoint``.
 """
 
 from __future__ import annotations
@@ -16,6 +19,7 @@ from pathlib import Path
 import pytest
 
 from graphics.picking import pick, pick_ray
+from graphics.rasterization import line_midpoint
 
 pytestmark = pytest.mark.slow
 
@@ -122,3 +126,78 @@ def test_a_click_in_the_learner_copy_says_pick_ray_is_not_implemented_yet(
         "node => node.closest('.jp-Cell').querySelector('.widget-output').textContent"
     )
     assert "pick_ray is not implemented yet" in notes
+
+
+# The colour of each grid pixel's centre in the picture: [[r, g, b] per column] per row.
+GRID_COLOURS_JS = """
+async ([img, grid, cell]) => {
+  const bitmap = await createImageBitmap(await (await fetch(img.src)).blob());
+  const canvas = new OffscreenCanvas(bitmap.width, bitmap.height);
+  const context = canvas.getContext('2d');
+  context.drawImage(bitmap, 0, 0);
+  const rows = [];
+  for (let y = 0; y < grid; y++) {
+    const row = [];
+    for (let x = 0; x < grid; x++) {
+      row.push(Array.from(context.getImageData(x * cell + cell / 2, y * cell + cell / 2, 1, 1)
+        .data.slice(0, 3)));
+    }
+    rows.push(row);
+  }
+  return rows;
+}
+"""
+
+
+def test_dragging_an_endpoint_redraws_the_line_the_reference_draws(
+    page, lab_url, lab_root, open_and_run_all
+):
+    notebook = "11_rasterization.ipynb"
+    shutil.copy(ROOT / "solutions" / notebook, lab_root / notebook)
+    open_and_run_all(page, lab_url, notebook)
+    cell = page.locator(".jp-CodeCell", has_text="(1, 2)\u2013(15, 9): 15 pixels")
+    cell.scroll_into_view_if_needed()
+    picture = cell.locator("img").element_handle()
+    text = cell.locator(".widget-html").element_handle()
+    grid, size = 17, 16  # the notebook's GRID and CELL
+    picture.scroll_into_view_if_needed()  # the mouse acts on what the viewport shows
+    box = picture.bounding_box()
+    assert (box["width"], box["height"]) == (grid * size, grid * size)
+
+    def at(x, y):
+        return box["x"] + x * size + size / 2, box["y"] + y * size + size / 2
+
+    # Press on (2, 3): the start (1, 2) is the nearer endpoint; drag it to (5, 12).
+    page.mouse.move(*at(2, 3))
+    page.mouse.down()
+    page.mouse.move(*at(5, 12), steps=8)
+    page.mouse.up()
+    page.wait_for_function(
+        "node => node.textContent.startsWith('(5, 12)\u2013(15, 9):')",
+        arg=text,
+        polling=100,
+        timeout=30_000,
+    )
+    # Moving without the button held moves nothing; then drag the end (15, 9) to (15, 4).
+    # The kernel takes the events in order, so the last line shows both.
+    page.mouse.move(*at(9, 14), steps=4)
+    page.mouse.move(*at(15, 9), steps=4)
+    page.mouse.down()
+    page.mouse.move(*at(15, 4), steps=5)
+    page.mouse.up()
+    page.wait_for_function(
+        "node => node.textContent.includes('\u2013(15, 4):')",
+        arg=text,
+        polling=100,
+        timeout=30_000,
+    )
+    want = {tuple(p) for p in line_midpoint(5, 12, 15, 4).tolist()}
+    assert text.text_content() == f"(5, 12)\u2013(15, 4): {len(want)} pixels"
+    colours = page.evaluate(GRID_COLOURS_JS, [picture, grid, size])
+    painted = {
+        (x, y)
+        for y, row in enumerate(colours)
+        for x, (red, green, blue) in enumerate(row)
+        if green > 120 and red < 100 and blue < 100
+    }
+    assert painted == want
