@@ -5,8 +5,10 @@ clicks with ipyevents. A click on a pixel must name, and light up, the triangle 
 the reference's ``graphics.picking.pick`` returns for that pixel's ray. The scene and the
 camera are read from the notebook's own cells, so the test follows the notebook.
 
-Notebook 11's grid takes mouse presses, moves and releases: dragging an endpoint must
-redraw exactly the pixels of the reference's ``graphics.rasterization.line_midpoint``.
+Notebook 10's map of walls takes a dragged eye: the order written must be the reference's
+``graphics.visibility.bsp_back_to_front`` for the eye under the mouse. Notebook 11's grid
+takes mouse presses, moves and releases: dragging an endpoint must redraw exactly the
+pixels of the reference's ``graphics.rasterization.line_midpoint``.
 """
 
 from __future__ import annotations
@@ -16,8 +18,10 @@ import re
 import shutil
 from pathlib import Path
 
+import numpy as np
 import pytest
 
+from graphics import visibility
 from graphics.picking import pick, pick_ray
 from graphics.rasterization import line_midpoint
 
@@ -201,3 +205,60 @@ def test_dragging_an_endpoint_redraws_the_line_the_reference_draws(
         if green > 120 and red < 100 and blue < 100
     }
     assert painted == want
+
+
+def _walls() -> list[np.ndarray]:
+    """WALLS, as notebook 10's BSP cell defines them."""
+    cells = json.loads((ROOT / "solutions" / "10_visible_surfaces.ipynb").read_text())["cells"]
+    (source,) = ["".join(c["source"]) for c in cells if c.get("id") == "cell-19"]
+    namespace = {"np": np}
+    exec(source.split("\n\n\ndef ")[0], namespace)  # noqa: S102
+    return namespace["WALLS"]
+
+
+def test_dragging_the_eye_reorders_the_walls_as_the_reference_does(
+    page, lab_url, lab_root, open_and_run_all
+):
+    notebook = "10_visible_surfaces.ipynb"
+    shutil.copy(ROOT / "solutions" / notebook, lab_root / notebook)
+    open_and_run_all(page, lab_url, notebook)
+    cell = page.locator(".jp-CodeCell", has_text="eye (9.00, 1.50): back to front")
+    cell.scroll_into_view_if_needed()
+    picture = cell.locator("img").element_handle()
+    text = cell.locator(".widget-html").element_handle()
+    picture.scroll_into_view_if_needed()  # the mouse acts on what the viewport shows
+    box = picture.bounding_box()
+    assert (box["width"], box["height"]) == (300, 300)  # 30 pixels per unit of the map
+
+    def at(x, y):
+        # The picture's pixel (30 x, 30 (10 - y)) (y up on the map, down on the page).
+        return box["x"] + 30 * x + 1, box["y"] + 30 * (10 - y) + 1
+
+    def order_at(eye):
+        # The eye the line names, and the walls' input numbers, back to front.
+        page.wait_for_function(
+            "([node, start]) => node.textContent.startsWith(start)",
+            arg=[text, f"eye ({eye[0]:.2f}, {eye[1]:.2f}): back to front "],
+            polling=100,
+            timeout=30_000,
+        )
+        names = text.text_content().split(" back to front ")[1].split(" (")[0].split(", ")
+        return [int(name.rstrip("abcdefgh")) - 1 for name in names]
+
+    walls = _walls()
+    tree = visibility.bsp_build(walls)
+    # Press at (2, 8) (x, y of the map) and drag across the root's line to (5, 2).
+    page.mouse.move(*at(2, 8))
+    page.mouse.down()
+    page.mouse.move(*at(5, 2), steps=10)
+    page.mouse.up()
+    want = visibility.bsp_back_to_front(tree, np.array([5.0, 2.0]), with_source=True)[1]
+    assert order_at((5, 2)) == want.tolist()
+    # Moving without the button held leaves the eye; a press and release at (8, 9) moves it.
+    page.mouse.move(*at(1, 1), steps=4)
+    page.mouse.move(*at(8, 9), steps=4)
+    page.mouse.down()
+    page.mouse.up()
+    other = visibility.bsp_back_to_front(tree, np.array([8.0, 9.0]), with_source=True)[1]
+    assert other.tolist() != want.tolist()
+    assert order_at((8, 9)) == other.tolist()
