@@ -20,6 +20,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from playwright.sync_api import TimeoutError as PlaywrightTimeout
 
 from graphics import visibility
 from graphics.picking import pick, pick_ray
@@ -168,13 +169,16 @@ def test_dragging_an_endpoint_redraws_the_line_the_reference_draws(
     box = picture.bounding_box()
     assert (box["width"], box["height"]) == (grid * size, grid * size)
 
-    def at(x, y):
-        return box["x"] + x * size + size / 2, box["y"] + y * size + size / 2
+    def to(x, y):
+        # The mouse over grid pixel (x, y)'s centre, placed when it moves (hover waits for
+        # the picture to stand still, so a late layout shift above cannot misplace it).
+        picture.hover(position={"x": x * size + size / 2, "y": y * size + size / 2})
 
     # Press on (2, 3): the start (1, 2) is the nearer endpoint; drag it to (5, 12).
-    page.mouse.move(*at(2, 3))
+    to(2, 3)
     page.mouse.down()
-    page.mouse.move(*at(5, 12), steps=8)
+    for y in (6, 9, 12):
+        to(5, y)
     page.mouse.up()
     page.wait_for_function(
         "node => node.textContent.startsWith('(5, 12)\u2013(15, 9):')",
@@ -184,10 +188,11 @@ def test_dragging_an_endpoint_redraws_the_line_the_reference_draws(
     )
     # Moving without the button held moves nothing; then drag the end (15, 9) to (15, 4).
     # The kernel takes the events in order, so the last line shows both.
-    page.mouse.move(*at(9, 14), steps=4)
-    page.mouse.move(*at(15, 9), steps=4)
+    to(9, 14)
+    to(15, 9)
     page.mouse.down()
-    page.mouse.move(*at(15, 4), steps=5)
+    for y in (7, 5, 4):
+        to(15, y)
     page.mouse.up()
     page.wait_for_function(
         "node => node.textContent.includes('\u2013(15, 4):')",
@@ -230,33 +235,41 @@ def test_dragging_the_eye_reorders_the_walls_as_the_reference_does(
     box = picture.bounding_box()
     assert (box["width"], box["height"]) == (300, 300)  # 30 pixels per unit of the map
 
-    def at(x, y):
-        # The picture's pixel (30 x, 30 (10 - y)) (y up on the map, down on the page).
-        return box["x"] + 30 * x + 1, box["y"] + 30 * (10 - y) + 1
+    def to(x, y):
+        # The mouse over the picture's pixel (30 x, 30 (10 - y)) (y up on the map, down on
+        # the page), placed when it moves (hover waits for the picture to stand still).
+        picture.hover(position={"x": 30 * x + 1, "y": 30 * (10 - y) + 1})
 
     def order_at(eye):
         # The eye the line names, and the walls' input numbers, back to front.
-        page.wait_for_function(
-            "([node, start]) => node.textContent.startsWith(start)",
-            arg=[text, f"eye ({eye[0]:.2f}, {eye[1]:.2f}): back to front "],
-            polling=100,
-            timeout=30_000,
-        )
+        try:
+            page.wait_for_function(
+                "([node, start]) => node.textContent.startsWith(start)",
+                arg=[text, f"eye ({eye[0]:.2f}, {eye[1]:.2f}): back to front "],
+                polling=100,
+                timeout=30_000,
+            )
+        except PlaywrightTimeout:
+            pytest.fail(
+                f"after 30 s the line reads {text.text_content()!r}, not eye {eye}; the"
+                f" picture was at {box}, is at {picture.bounding_box()}"
+            )
         names = text.text_content().split(" back to front ")[1].split(" (")[0].split(", ")
         return [int(name.rstrip("abcdefgh")) - 1 for name in names]
 
     walls = _walls()
     tree = visibility.bsp_build(walls)
     # Press at (2, 8) (x, y of the map) and drag across the root's line to (5, 2).
-    page.mouse.move(*at(2, 8))
+    to(2, 8)
     page.mouse.down()
-    page.mouse.move(*at(5, 2), steps=10)
+    for y in (6, 4, 2):
+        to(5, y)
     page.mouse.up()
     want = visibility.bsp_back_to_front(tree, np.array([5.0, 2.0]), with_source=True)[1]
     assert order_at((5, 2)) == want.tolist()
     # Moving without the button held leaves the eye; a press and release at (8, 9) moves it.
-    page.mouse.move(*at(1, 1), steps=4)
-    page.mouse.move(*at(8, 9), steps=4)
+    to(1, 1)
+    to(8, 9)
     page.mouse.down()
     page.mouse.up()
     other = visibility.bsp_back_to_front(tree, np.array([8.0, 9.0]), with_source=True)[1]
