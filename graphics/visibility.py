@@ -714,29 +714,8 @@ def scanline_render(triangles: ArrayLike, colors: ArrayLike, width: int, height:
         by_owner = np.lexsort((x, owner[active]))
         tri = owner[active][by_owner][0::2]
         left, right = x[by_owner][0::2], x[by_owner][1::2]
-        events = np.unique(np.concatenate([left, right]))
-        lo, hi = events[:-1], events[1:]
-        start = np.clip(np.ceil(lo), 0, width).astype(np.int64)
-        end = np.clip(np.ceil(hi), 0, width).astype(np.int64)
-        has_pixels = start < end
-        lo, hi, start, end = lo[has_pixels], hi[has_pixels], start[has_pixels], end[has_pixels]
-        if len(lo) == 0:
-            continue
-        present = (left[None, :] <= lo[:, None]) & (right[None, :] >= hi[:, None])
-        middle = (lo + hi) / 2
-        # One depth per piece and triangle, from the triangle's plane.
-        depth = np.full(present.shape, np.inf)
-        for k, t in enumerate(tri):
-            verts = triangles[t]
-            w = barycentric_weights(verts[0], verts[1], verts[2], middle, np.full_like(middle, y))
-            depth[:, k] = np.where(present[:, k], mix(w, verts[:, 2:3])[:, 0], np.inf)
-        covered = np.isfinite(depth).any(axis=1)
-        # tri is in increasing index order and argmin takes the first of equal
-        # depths: ties go to the lower index, as GL_LESS keeps the first drawn.
-        winner = tri[np.argmin(depth, axis=1)]
-        for piece in np.flatnonzero(covered):
-            t = winner[piece]
-            xs = np.arange(start[piece], end[piece])
+        for begin, stop_x, t in _line_pieces(triangles, tri, left, right, y, width):
+            xs = np.arange(begin, stop_x)
             verts = triangles[t]
             w = barycentric_weights(
                 verts[0], verts[1], verts[2], xs.astype(np.float64), np.full(len(xs), y)
@@ -807,7 +786,25 @@ def scanline_spans(triangles: ArrayLike, y: int, width: int) -> np.ndarray:
             right.append(x[1])
     if not tri:
         return np.empty((0, 3), dtype=np.int64)
-    tri, left, right = np.array(tri), np.array(left), np.array(right)
+    return _line_pieces(triangles, np.array(tri), np.array(left), np.array(right), y, width)
+
+
+def _line_pieces(
+    triangles: np.ndarray,
+    tri: np.ndarray,
+    left: np.ndarray,
+    right: np.ndarray,
+    y: int,
+    width: int,
+) -> np.ndarray:
+    """The covered pieces of scan line ``y`` as ``(start, end, winner)`` rows (K, 3) int64.
+
+    ``tri`` are the triangles present on the line in increasing index order,
+    ``left``/``right`` their spans. Every span end cuts the line; a piece with
+    pixels goes to the nearest triangle spanning it at its middle (argmin
+    takes the first of equal depths: ties go to the lower index, as GL_LESS
+    keeps the first drawn).
+    """
     events = np.unique(np.concatenate([left, right]))
     lo, hi = events[:-1], events[1:]
     start = np.clip(np.ceil(lo), 0, width).astype(np.int64)
@@ -816,6 +813,7 @@ def scanline_spans(triangles: ArrayLike, y: int, width: int) -> np.ndarray:
     lo, hi, start, end = lo[keep], hi[keep], start[keep], end[keep]
     present = (left[None, :] <= lo[:, None]) & (right[None, :] >= hi[:, None])
     middle = (lo + hi) / 2
+    # One depth per piece and triangle, from the triangle's plane.
     depth = np.full(present.shape, np.inf)
     for k, t in enumerate(tri):
         verts = triangles[t]
