@@ -1,7 +1,9 @@
 """Reading a learner's notebook: which suite grades it, and its code cells as source.
 
 Cells tagged ``demo`` or ``check`` are left out (the child has no
-``graphics`` and no ``grader``). IPython syntax is turned into plain Python
+``graphics`` and no ``grader``), and so is a cell tagged ``mine``, which
+runs the learner's earlier notebooks in the kernel: when grading, the grader
+runs them itself (:mod:`grader.mine`). IPython syntax is turned into plain Python
 by IPython's own transformer: a line magic becomes a call of
 ``get_ipython()``, which in the child is a stand-in that does nothing, so
 the rest of the cell still runs; each such line is reported as a warning.
@@ -27,7 +29,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-SKIP_TAGS = ("demo", "check")
+SKIP_TAGS = ("demo", "check", "mine")
 PYTHON_CELL_MAGICS = ("time", "timeit", "capture", "prun")
 _COPY_SUFFIX = r"(?:-Copy\d*| ?\(\d+\))?"
 MAX_CODE_CELLS = 1000
@@ -45,10 +47,34 @@ class NotebookError(ValueError):
 
 @dataclass
 class Cell:
-    """One code cell to run: ``number`` is its 1-based position among all cells."""
+    """One code cell to run: ``number`` is its 1-based position among all cells.
+
+    ``notebook`` is None for a cell of the graded notebook, else the name of
+    the learner's other notebook it comes from, which runs in a namespace of
+    its own (:mod:`grader.mine`).
+    """
 
     number: int
     source: str
+    notebook: str | None = None
+
+    @property
+    def where(self) -> str:
+        """How warnings name the cell: ``cell 3``, or ``05_x, cell 3``."""
+        return (
+            f"cell {self.number}"
+            if self.notebook is None
+            else (f"{self.notebook}, cell {self.number}")
+        )
+
+
+@dataclass(frozen=True)
+class Bring:
+    """After another notebook's cells: copy its functions ``names`` into the graded notebook's
+    namespace (those it defines; the child says which it did not)."""
+
+    notebook: str
+    names: tuple[str, ...]
 
 
 @dataclass

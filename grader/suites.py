@@ -1,8 +1,11 @@
 """Finding the question suites: ``grader/questions/q*.py``, one per notebook.
 
 Each suite names its notebook (``NOTEBOOK = "01_transformations_2d"``) and
-where its reference lives (``REFERENCE_MODULES``). Both are read from the
-source without importing it. The directory can be changed with the
+where its reference lives (``REFERENCE_MODULES``); a notebook built from the
+learner's own earlier notebooks also names them (``USES``: their cells run
+first, each in its own namespace, and their graded functions are brought in,
+see :mod:`grader.mine`). All three are read from the source without
+importing it. The directory can be changed with the
 ``GRADER_SUITES`` environment variable (or the ``suites_dir`` arguments),
 which the tests use for suites of their own.
 """
@@ -24,6 +27,7 @@ class Suite:
     path: Path
     reference_modules: tuple[str, ...] = ()
     questions: tuple[str, ...] = ()
+    uses: tuple[str, ...] = ()
 
 
 def suites_dir(directory: str | os.PathLike[str] | None = None) -> Path:
@@ -61,7 +65,11 @@ def _parse(path: str, mtime_ns: int, size: int) -> dict[str, object]:
     for node in tree.body:
         if isinstance(node, ast.Assign) and len(node.targets) == 1:
             target = node.targets[0]
-            if isinstance(target, ast.Name) and target.id in ("NOTEBOOK", "REFERENCE_MODULES"):
+            if isinstance(target, ast.Name) and target.id in (
+                "NOTEBOOK",
+                "REFERENCE_MODULES",
+                "USES",
+            ):
                 try:
                     found[target.id] = ast.literal_eval(node.value)
                 except ValueError:
@@ -81,7 +89,12 @@ def find_suites(directory: str | os.PathLike[str] | None = None) -> dict[str, Su
         modules = constants.get("REFERENCE_MODULES", ())
         if isinstance(modules, str):
             modules = (modules,)
-        suites[notebook] = Suite(notebook, path, tuple(modules), constants["questions"])
+        uses = constants.get("USES", ())
+        if isinstance(uses, str):
+            uses = (uses,)
+        suites[notebook] = Suite(
+            notebook, path, tuple(modules), constants["questions"], tuple(uses)
+        )
     return dict(sorted(suites.items()))
 
 
