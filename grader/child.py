@@ -109,6 +109,10 @@ class _Shell:
 def _stand_in_grader():
     module = types.ModuleType("grader", "A stand-in: the grader's check() does nothing here.")
     module.check = lambda *args, **kwargs: None
+    # The grader ran the learner's other notebooks already (a "bring" brought their functions).
+    mine = types.ModuleType("grader.mine", "A stand-in: run_my_notebooks() does nothing here.")
+    mine.run_my_notebooks = lambda *args, **kwargs: None
+    module.mine = mine
     return module
 
 
@@ -151,7 +155,13 @@ class Child:
         self.protocol_in = protocol_in
         self.protocol_out = protocol_out
         self.wire = wire
-        self.namespace = {"__name__": "__main__", "__builtins__": builtins, "get_ipython": _Shell}
+        self.namespace = self.fresh("__main__")
+        # The learner's other notebooks a notebook is built from, each in its own namespace.
+        self.spaces = {}
+
+    @staticmethod
+    def fresh(name):
+        return {"__name__": name, "__builtins__": builtins, "get_ipython": _Shell}
 
     def send(self, message):
         data = (json.dumps(message, separators=(",", ":")) + "\n").encode("utf-8")
@@ -181,11 +191,19 @@ class Child:
             text = f"ran out of memory{limit}" + (f": {text}" if text else "")
         return f"{name} raised {kind}: {text}" if name else f"{kind}: {text}"
 
-    def run_cell(self, number, source):
-        filename = f"<cell {number}>"
+    def space(self, notebook):
+        if notebook is None:
+            return self.namespace
+        if notebook not in self.spaces:
+            self.spaces[notebook] = self.fresh(str(notebook))
+        return self.spaces[notebook]
+
+    def run_cell(self, number, source, notebook=None):
+        filename = f"<cell {number}>" if notebook is None else f"<{notebook} cell {number}>"
+        namespace = self.space(notebook)
         try:
             code = compile(source, filename, "exec")
-            exec(code, self.namespace)
+            exec(code, namespace)
         except BaseException as exc:  # SystemExit and KeyboardInterrupt too: a cell may not stop us
             line = getattr(exc, "lineno", None) if isinstance(exc, SyntaxError) else None
             tb = exc.__traceback__
@@ -202,6 +220,17 @@ class Child:
                 },
             }
         return {"done": number, "error": None}
+
+    def bring(self, notebook, names):
+        """Copy another notebook's functions into the graded one's namespace; say which lacked."""
+        space = self.spaces.get(notebook, {})
+        missing = []
+        for name in names:
+            if isinstance(name, str) and callable(space.get(name)):
+                self.namespace[name] = space[name]
+            else:
+                missing.append(str(name))
+        return {"done": True, "missing": missing}
 
     def call(self, name, args, kwargs):
         function = self.namespace.get(name)
@@ -248,7 +277,9 @@ class Child:
                 continue
             self.output.take()
             if op == "cell":
-                reply = self.run_cell(message["number"], message["source"])
+                reply = self.run_cell(message["number"], message["source"], message.get("notebook"))
+            elif op == "bring":
+                reply = self.bring(message.get("notebook"), message.get("names", []))
             elif op == "call":
                 reply = self.call(
                     message["name"], message.get("args", []), message.get("kwargs", {})
@@ -303,6 +334,7 @@ def main(argv):
 
     sys.path.remove(here)
     sys.modules["grader"] = _stand_in_grader()
+    sys.modules["grader.mine"] = sys.modules["grader"].mine
     sys.meta_path.insert(0, _Blocked())
     os._exit = _refuse_exit
     os.kill, os.killpg = _guard_kill(os.kill, os.killpg)

@@ -93,7 +93,10 @@ class Job:
     that grades it (None: looked up by ``notebook`` when graded). ``read`` is
     the notebook as :func:`plan` read it, when plan had to open the file to
     tell which notebook it is (its metadata said); otherwise the file is read
-    once, by the worker that grades it, inside the job's budget.
+    once, by the worker that grades it, inside the job's budget. ``uses``
+    are ``(notebook, path)`` of the same learner's other notebooks that this
+    one is built from (its suite's ``USES``, :mod:`grader.mine`), read by the
+    worker too.
     """
 
     path: str
@@ -105,9 +108,44 @@ class Job:
     shown: str | None = None
     suite: Suite | None = None
     read: nb.Notebook | None = None
+    uses: tuple[tuple[str, str], ...] = ()
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "warnings", tuple(self.warnings))
+        object.__setattr__(self, "uses", tuple(tuple(u) for u in self.uses))
+
+
+def with_uses(jobs: Sequence[Job]) -> list[Job]:
+    """The jobs, each built from other notebooks given the same learner's files of them."""
+    readable: dict[tuple[str, str], str] = {
+        (job.submission, job.notebook): job.path
+        for job in jobs
+        if job.error is None and job.notebook is not None
+    }
+    out = []
+    for job in jobs:
+        uses = job.suite.uses if job.suite is not None else ()
+        if uses:
+            found = tuple(
+                (name, readable[(job.submission, name)])
+                for name in uses
+                if (job.submission, name) in readable
+            )
+            job = replace(job, uses=found)
+        out.append(job)
+    return out
+
+
+def sibling_uses(path: str | os.PathLike[str], suite: Suite | None) -> tuple[tuple[str, str], ...]:
+    """For a file graded alone: the notebooks its suite uses, as files named so beside it."""
+    if suite is None:
+        return ()
+    folder = Path(path).parent
+    return tuple(
+        (name, str(folder / f"{name}.ipynb"))
+        for name in suite.uses
+        if (folder / f"{name}.ipynb").is_file() and not (folder / f"{name}.ipynb").is_symlink()
+    )
 
 
 def find_notebooks(paths: Iterable[str | os.PathLike[str]]) -> list[Path]:
@@ -240,7 +278,7 @@ def plan(
     jobs = _resolve_duplicates(jobs, exact, mtimes, notes)
     names = intake.output_names(job.submission for job in jobs)
     jobs = [replace(job, warnings=notes[id(job)], report=names[job.submission]) for job in jobs]
-    return sorted(jobs, key=lambda j: (j.submission, j.notebook or "", j.path))
+    return sorted(with_uses(jobs), key=lambda j: (j.submission, j.notebook or "", j.path))
 
 
 def _learner_folder(f: intake.Found) -> str:
@@ -342,10 +380,11 @@ def _grade(job: Job, settings: Settings, deadline: float) -> tuple[str | None, _
             suite = suite_for(notebook, suites=suites)
         except KeyError as exc:
             missing = str(exc.args[0])
+    used, used_warnings = _used_cells(job, suite, settings)
     submission = SandboxSubmission(
-        loaded.cells,
+        [*used, *loaded.cells],
         limits=settings.limits,
-        hide=[job.path, *settings.hide],
+        hide=[job.path, *(path for _, path in job.uses), *settings.hide],
         sandbox=settings.sandbox,
         deadline=deadline,
     )
@@ -357,7 +396,40 @@ def _grade(job: Job, settings: Settings, deadline: float) -> tuple[str | None, _
     finally:
         submission.close()
     empty = ("the notebook has no code cells to grade",) if not loaded.cells else ()
-    return notebook, _Graded(run, (*empty, *loaded.warnings), submission.sandbox_error)
+    return notebook, _Graded(
+        run, (*empty, *used_warnings, *loaded.warnings), submission.sandbox_error
+    )
+
+
+def _used_cells(
+    job: Job, suite: Suite | None, settings: Settings
+) -> tuple[list[nb.Cell | nb.Bring], list[str]]:
+    """The cells of the learner's notebooks this one is built from, each followed by a Bring."""
+    if suite is None or not suite.uses:
+        return [], []
+    given = dict(job.uses)
+    absent = [name for name in suite.uses if name not in given]
+    warnings = []
+    if absent:
+        warnings.append(
+            f"{suite.notebook} is built from your notebooks {', '.join(suite.uses)}; "
+            f"not handed in: {', '.join(absent)} (their functions are missing here)"
+        )
+    suites = find_suites(settings.suites_dir)
+    cells: list[nb.Cell | nb.Bring] = []
+    for name in suite.uses:
+        if name not in given:
+            continue
+        try:
+            other = nb.load(given[name], [name])
+        except nb.NotebookError as exc:
+            warnings.append(f"{name}: {exc}")
+            continue
+        cells += [nb.Cell(c.number, c.source, name) for c in other.cells]
+        names = suites[name].questions if name in suites else ()
+        cells.append(nb.Bring(name, tuple(names)))
+        warnings += [f"{name}: {w}" for w in other.warnings]
+    return cells, warnings
 
 
 def _dead(job: Job, why: str, settings: Settings) -> _Graded:
@@ -399,7 +471,11 @@ def grade_one(
         suites_dir=suites_dir,
         public_only=public_only,
     )
-    return grade_job(Job(str(path), name or path.stem, notebook), settings)
+    suites = find_suites(suites_dir)
+    which = notebook or intake.course_name(path.name, list(suites))
+    uses = sibling_uses(path, suites.get(which) if which else None)
+    job = Job(str(path), name or path.stem, notebook, uses=uses)
+    return grade_job(job, settings)
 
 
 # -- the pool ----------------------------------------------------------------

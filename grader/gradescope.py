@@ -273,6 +273,23 @@ def _submitted(submission: Path) -> list[Path]:
     return sorted(found)
 
 
+def _uses(submitted: list[Path], known: list[str], name: str) -> tuple[tuple[str, str], ...]:
+    """The uploaded notebooks that notebook ``name`` is built from (its suite's ``USES``),
+    found by their exact course names."""
+    from grader.intake import course_name
+    from grader.suites import find_suites
+
+    suite = find_suites().get(name)
+    if suite is None or not suite.uses:
+        return ()
+    by_name: dict[str, str] = {}
+    for path in submitted:
+        which = course_name(path.name, known)
+        if which is not None:
+            by_name.setdefault(which, str(path))
+    return tuple((used, by_name[used]) for used in suite.uses if used in by_name)
+
+
 def _identify(path: Path, known: list[str]) -> tuple[str | None, bool]:
     from grader import notebook as nb
 
@@ -341,7 +358,8 @@ def run_autograder(
     root = Path(root)
     started = time.monotonic()
     known = _known_notebooks()
-    pairs, notes = choose(_submitted(root / "submission"), known, notebook)
+    submitted = _submitted(root / "submission")
+    pairs, notes = choose(submitted, known, notebook)
     hide = [str(root / "results"), str(root / "source")]
     if os.environ.get(hidden.SECRET_FILE_ENV):
         hide.append(os.environ[hidden.SECRET_FILE_ENV])
@@ -355,7 +373,7 @@ def run_autograder(
             why = f"{path.name}: cannot tell which notebook this is; name it like {known[0]}.ipynb"
             job = Job(str(path), "submission", None, why)
         else:
-            job = Job(str(path), "submission", name)
+            job = Job(str(path), "submission", name, uses=_uses(submitted, known, name))
         result = grade_job(job, settings)
         results.append(result)
         print(submission_text(result))

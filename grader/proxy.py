@@ -18,17 +18,24 @@ from grader import isolation, wire
 from grader.channel import ChildProcess, Dead, Deadline, Garbled, OutOfBudget, Timeout, TooLarge
 from grader.errors import SubmissionError
 from grader.isolation import ALIASES, MODES, Limits, SandboxError
-from grader.notebook import Cell
+from grader.notebook import Bring, Cell
 from grader.submission import Call, Submission
 
 
-def _cell_warning(number: int, error: dict[str, Any]) -> str:
+def _cell_warning(cell: Cell, error: dict[str, Any]) -> str:
     line = error.get("line")
-    where = f"cell {number}" + (f", line {line}" if isinstance(line, int) else "")
+    where = cell.where + (f", line {line}" if isinstance(line, int) else "")
     message = str(error.get("message", ""))[:300]
     if error.get("exc_type") == "SystemExit":
         return f"{where}: called exit ({message}); the cells after it were still run"
     return f"{where} raised {message}"
+
+
+def _bring_failed(bring: Bring) -> str:
+    return (
+        f"bringing the functions of {bring.notebook} into this notebook did not finish "
+        "(the notebook's process was stopped)"
+    )
 
 
 def _message(call: Call) -> dict[str, Any]:
@@ -54,11 +61,14 @@ class SandboxSubmission(Submission):
     fresh child (cells re-run). A cell that hangs or kills the child is
     skipped from then on, with a warning. ``deadline`` (a ``time.monotonic()``
     time) ends the notebook's whole budget: past it, every call fails at once.
+    ``cells`` may begin with the cells of the learner's other notebooks, each
+    notebook's followed by a :class:`~grader.notebook.Bring` of its functions
+    (:mod:`grader.mine`).
     """
 
     def __init__(
         self,
-        cells: Sequence[Cell],
+        cells: Sequence[Cell | Bring],
         *,
         limits: Limits | None = None,
         hide: Sequence[str] = (),
@@ -81,8 +91,9 @@ class SandboxSubmission(Submission):
         self._limits = limits
         self._hide = list(hide)
         self._child: ChildProcess | None = None
-        self._skip: set[int] = set()
-        self._warned: set[int] = set()
+        self._skip: set[tuple[str | None, int]] = set()
+        self._warned: set[tuple[str | None, int]] = set()
+        self._brought_warned: set[str] = set()
         self._timed_out: tuple[str | None, str] | None = None
         self._starts = 0
         self.sandbox_error: str | None = None
@@ -123,40 +134,66 @@ class SandboxSubmission(Submission):
         """Run the cells in ``child``; False when one killed it (it is skipped next time)."""
         timeout = self._limits.timeout
         for cell in self._cells:
-            if cell.number in self._skip:
+            if isinstance(cell, Bring):
+                message: dict[str, Any] = {
+                    "op": "bring",
+                    "notebook": cell.notebook,
+                    "names": list(cell.names),
+                }
+            elif (cell.notebook, cell.number) in self._skip:
                 continue
+            else:
+                message = {"op": "cell", "number": cell.number, "source": cell.source}
+                if cell.notebook is not None:
+                    message["notebook"] = cell.notebook
             try:
-                reply = child.request(
-                    {"op": "cell", "number": cell.number, "source": cell.source},
-                    self._deadline(child),
-                )
+                reply = child.request(message, self._deadline(child))
             except OutOfBudget:
                 child.kill()
                 raise SubmissionError("timeout", self._out_of_budget()) from None
             except Timeout as exc:
                 child.kill()
+                if isinstance(cell, Bring):
+                    raise SandboxError(_bring_failed(cell)) from None
                 limit = (
                     f"{self._limits.backstop:g} s of waiting" if exc.waited else f"{timeout:g} s"
                 )
                 self._skip_cell(cell, f"did not finish within {limit}")
                 return False
             except (Dead, Garbled, TooLarge) as exc:
+                if isinstance(cell, Bring):
+                    child.kill()
+                    raise SandboxError(_bring_failed(cell)) from None
                 how = (
                     child.exit_description() if isinstance(exc, Dead) else "broke the grader's pipe"
                 )
                 child.kill()
                 self._skip_cell(cell, f"ended the notebook's process (it {how})")
                 return False
+            if isinstance(cell, Bring):
+                self._note_missing(cell, reply.get("missing"))
+                continue
             error = reply.get("error")
-            if isinstance(error, dict) and cell.number not in self._warned:
-                self._warned.add(cell.number)
-                self.warnings.append(_cell_warning(cell.number, error))
+            key = (cell.notebook, cell.number)
+            if isinstance(error, dict) and key not in self._warned:
+                self._warned.add(key)
+                self.warnings.append(_cell_warning(cell, error))
         return True
 
+    def _note_missing(self, bring: Bring, missing: Any) -> None:
+        """Warn once per notebook of the functions it was run for but did not define."""
+        if not isinstance(missing, list) or not missing or bring.notebook in self._brought_warned:
+            return
+        self._brought_warned.add(bring.notebook)
+        names = ", ".join(str(m)[:60] for m in missing[:12])
+        more = f" and {len(missing) - 12} more" if len(missing) > 12 else ""
+        self.warnings.append(f"{bring.notebook} defines no {names}{more}")
+
     def _skip_cell(self, cell: Cell, why: str) -> None:
-        self._skip.add(cell.number)
-        self._warned.add(cell.number)
-        self.warnings.append(f"cell {cell.number} {why}; it was skipped and the notebook re-run")
+        key = (cell.notebook, cell.number)
+        self._skip.add(key)
+        self._warned.add(key)
+        self.warnings.append(f"{cell.where} {why}; it was skipped and the notebook re-run")
 
     # -- calls -------------------------------------------------------------
 
