@@ -9,10 +9,16 @@ The demos' sliders come from :func:`interact`, which behaves like
 ``ipywidgets.interact`` but hands each drawing to its output area whole,
 so that ``jupyter nbconvert --execute`` never stalls on a demo cell
 (``docs/notebook-execution.md``).
+
+A demo's picture is a :class:`DemoFigure`: made once, beside the demo, and
+changed in place on every slider move (``set_data``, ``set_text``). Only what
+the sliders change is drawn again; the rest (axes, ticks, labels, what stays
+put) is drawn once and kept, which is what makes a redraw fast.
 """
 
 from __future__ import annotations
 
+import base64
 import contextlib
 import html
 import io
@@ -25,7 +31,15 @@ from IPython.display import display
 from ipywidgets import interactive
 from ipywidgets.widgets.interaction import show_inline_matplotlib_plots
 
-__all__ = ["attempt", "fixed_margins", "fixed_size_figures", "interact", "note", "wide_label"]
+__all__ = [
+    "DemoFigure",
+    "attempt",
+    "fixed_margins",
+    "fixed_size_figures",
+    "interact",
+    "note",
+    "wide_label",
+]
 
 _NOTE_STYLE = (
     "padding: 0.5em 0.8em; border-left: 4px solid {color}; background: {background};"
@@ -190,6 +204,157 @@ def fixed_margins(
         wspace=wspace / axes_width,
         hspace=hspace / axes_height,
     )
+
+
+class _PNG:
+    """A drawn PNG for ``display``: shown as the image, printed as its size."""
+
+    def __init__(self, data: bytes, width: int, height: int) -> None:
+        self.data, self.width, self.height = data, width, height
+
+    def _repr_png_(self) -> str:
+        # Base64 text, as matplotlib's inline figures give it: the output stays JSON as it is.
+        return base64.b64encode(self.data).decode("ascii")
+
+    def __repr__(self) -> str:
+        return f"<PNG {self.width} x {self.height}>"
+
+
+class DemoFigure:
+    """A demo's figure, made once and changed in place each time a slider moves.
+
+    A demo that builds a new figure on every move pays for matplotlib making
+    its axes, ticks and labels anew and laying out their text: 100-200 ms
+    for two panels on the course's machines. A ``DemoFigure`` is made once,
+    in the demo's cell; the demo function then changes its artists in place
+    (``line.set_data``, ``image.set_data``, ``text.set_text``, ``set_visible``)
+    and calls :meth:`show`.
+
+    The artists that the sliders change are marked with :meth:`changing`. The
+    rest of the figure, the background, is drawn once and kept as pixels:
+    :meth:`show` puts it back and draws only the changing artists over it (in
+    the order they were marked, above everything else but their axes' frame), so a redraw costs
+    what those artists cost plus the PNG's encoding. When anything else
+    changes (a static artist's data, an axis limit, a new artist), matplotlib
+    marks the figure stale and the next :meth:`show` draws the background again.
+
+    The figure has its own Agg canvas and never joins pyplot's list of
+    figures, so pyplot never shows it a second time and nothing is left open.
+
+    Parameters
+    ----------
+    figsize : tuple of float
+        (width, height) in inches; the PNG is ``figsize`` times the figure's
+        dpi in pixels (``rcParams["figure.dpi"]`` unless ``dpi`` is given).
+    nrows, ncols : int
+        The grid of axes, as ``matplotlib.pyplot.subplots`` makes it; 0 rows
+        makes no axes (add them to :attr:`figure` yourself, e.g. a 3D one).
+    dpi : float, optional
+        Pixels per inch.
+    **subplots
+        Passed to ``Figure.subplots`` (``gridspec_kw``, ``subplot_kw``, ...).
+
+    Attributes
+    ----------
+    figure : matplotlib.figure.Figure
+        The figure.
+    axes : matplotlib.axes.Axes or numpy.ndarray of Axes or None
+        What ``Figure.subplots`` returned (one Axes for a 1 x 1 grid).
+
+    Raises
+    ------
+    ValueError
+        When ``figsize`` is not two positive numbers.
+
+    Examples
+    --------
+    >>> demo = DemoFigure(figsize=(2, 1), dpi=50)
+    >>> demo.axes.set(xlim=(0, 10), ylim=(0, 1))
+    [(0.0, 10.0), (0.0, 1.0)]
+    >>> marker = demo.changing(demo.axes.plot([], [], "ko")[0])
+    >>> for x in (2, 8):  # what a demo function does on each slider move
+    ...     marker.set_data([x], [0.5])
+    ...     demo.show()
+    <PNG 100 x 50>
+    <PNG 100 x 50>
+    >>> demo.png()[:4]
+    b'\x89PNG'
+    """
+
+    def __init__(
+        self,
+        figsize: tuple[float, float],
+        nrows: int = 1,
+        ncols: int = 1,
+        *,
+        dpi: float | None = None,
+        **subplots: Any,
+    ) -> None:
+        from matplotlib.backends.backend_agg import FigureCanvasAgg
+        from matplotlib.figure import Figure
+
+        size = tuple(figsize)
+        if len(size) != 2 or not all(float(v) > 0 for v in size):
+            raise ValueError(
+                f"figsize must be (width, height) in inches, both > 0; got {figsize!r}"
+            )
+        self.figure = Figure(figsize=size, dpi=dpi)
+        FigureCanvasAgg(self.figure)
+        self.axes = self.figure.subplots(nrows, ncols, **subplots) if nrows and ncols else None
+        self._changing: list[Any] = []
+        self._frames: dict[Any, list[Any]] = {}
+        self._background: Any = None
+
+    def changing(self, artist: Any) -> Any:
+        """Mark ``artist`` as one the sliders change; it is drawn anew by every :meth:`show`.
+
+        Returns the artist, so that it can be marked where it is made:
+        ``marker = demo.changing(ax.plot([], [], "k+")[0])``.
+        """
+        artist.set_animated(True)  # matplotlib's own flag: left out of the full draw
+        self._changing.append(artist)
+        axes = artist.axes
+        if axes is not None and axes not in self._frames:
+            # Its axes' frame is drawn after it, as a whole draw would: a changing image
+            # would otherwise cover the frame.
+            self._frames[axes] = list(axes.spines.values())
+            for spine in self._frames[axes]:
+                spine.set_animated(True)
+        return artist
+
+    def _draw(self) -> None:
+        canvas = self.figure.canvas
+        if self._background is None or self.figure.stale:
+            canvas.draw()  # everything but the changing artists
+            self._background = canvas.copy_from_bbox(self.figure.bbox)
+        else:
+            canvas.restore_region(self._background)
+        for artist in self._changing:
+            self.figure.draw_artist(artist)
+        for axes, spines in self._frames.items():
+            if axes.axison and axes.get_frame_on():
+                for spine in spines:
+                    self.figure.draw_artist(spine)
+
+    def png(self) -> bytes:
+        """The figure as it is now, drawn into PNG bytes (zlib level ``PNG_COMPRESS_LEVEL``)."""
+        import numpy as np
+        from PIL import Image
+
+        self._draw()
+        pixels = np.asarray(self.figure.canvas.buffer_rgba())
+        if self.figure.get_facecolor()[3] == 1.0:  # opaque: RGB, a quarter less to compress
+            pixels = pixels[..., :3]
+        buffer = io.BytesIO()
+        Image.fromarray(np.ascontiguousarray(pixels)).save(
+            buffer, format="png", compress_level=PNG_COMPRESS_LEVEL
+        )
+        return buffer.getvalue()
+
+    def show(self) -> None:
+        """Draw the figure as it is now and show it in the demo's output, as one PNG."""
+        width, height = self.figure.canvas.get_width_height()
+        display(_PNG(self.png(), width, height))
 
 
 def attempt(function: Callable[..., Any], *args: Any, **kwargs: Any) -> Any:
