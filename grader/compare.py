@@ -38,6 +38,7 @@ __all__ = [
     "assert_same_pixels",
     "assert_valid_triangulation",
     "assert_same_triangles",
+    "assert_same_cycle",
     "assert_image_close",
     "assert_raises",
     "assert_tuple",
@@ -629,6 +630,41 @@ def assert_same_triangles(got: Any, expected: Any) -> None:
 
 
 # --- Images ----------------------------------------------------------------------
+
+
+def assert_same_cycle(got: Any, expected: Any, *, atol: float, rtol: float = 0.0) -> None:
+    """The rows of a polygon (one vertex per row) in the same cyclic order, starting anywhere.
+
+    A clipped polygon may start its walk at any vertex; its winding must be
+    the reference's. The answer's walk is started at its row nearest the
+    reference's first row, then compared within ``atol + rtol·|expected|``.
+
+    Examples
+    --------
+    >>> square = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
+    >>> assert_same_cycle(np.roll(square, 1, axis=0), square, atol=1e-9)
+    >>> assert_same_cycle(square[::-1], square, atol=1e-9)  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+        ...
+    grader.compare.Mismatch: the vertices are right but in the reverse order: keep the ...
+    """
+    __tracebackhide__ = True
+    exp = np.asarray(expected)
+    assert_close(got, exp, shape=exp.shape, atol=np.inf)
+    if len(exp) == 0:
+        return
+    start = int(np.argmin(np.abs(got - exp[0]).max(axis=1)))
+    rolled = np.roll(got, -start, axis=0)
+    backwards = np.roll(got[::-1], start + 1 - len(got), axis=0)
+    if not np.allclose(rolled, exp, atol=atol, rtol=rtol) and np.allclose(
+        backwards, exp, atol=atol, rtol=rtol
+    ):
+        raise Mismatch(
+            "the vertices are right but in the reverse order: keep the polygon's winding",
+            expected=exp,
+            got=got,
+        )
+    assert_close(rolled, exp, atol=atol, rtol=rtol)
 
 
 def assert_image_close(

@@ -5,7 +5,7 @@ graphics`` stays cheap and has no side effects::
 
     from graphics import transforms, camera, picking, polygons
     from graphics import color, illumination, shading, textures
-    from graphics import rasterization, visibility, meshes, render
+    from graphics import rasterization, visibility, meshes, render, pipeline
 
 Conventions (column vectors, rows as points, radians, right-handed world with
 the camera looking down -z, window origin top-left, smaller depth is nearer,
@@ -26,4 +26,5 @@ __all__ = [
     "visibility",
     "meshes",
     "render",
+    "pipeline",
 ]

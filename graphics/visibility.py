@@ -60,6 +60,7 @@ __all__ = [
     "scanline_render",
     "scanline_spans",
     "clip_polygon_near",
+    "clip_triangle_near",
 ]
 
 
@@ -889,13 +890,76 @@ def clip_polygon_near(polygon: ArrayLike) -> np.ndarray:
     p = check_points(polygon, "polygon", 4)
     if len(p) < 3:
         raise ValueError(f"polygon must have at least 3 vertices; got {len(p)}")
-    d = p[:, 2] + p[:, 3]
-    s, ds = np.roll(p, 1, axis=0), np.roll(d, 1)  # edge k runs from vertex k - 1 to vertex k
+    return _clip_rows(p, p[:, 2] + p[:, 3])
+
+
+def _clip_rows(rows: np.ndarray, d: np.ndarray) -> np.ndarray:
+    """One Sutherland–Hodgman pass over a polygon's rows, kept where the distance ``d >= 0``.
+
+    Each row is blended as a whole, so attributes stored beside the position
+    (any columns after the first four) are carried with the same ``t``.
+    """
+    s, ds = np.roll(rows, 1, axis=0), np.roll(d, 1)  # edge k runs from vertex k - 1 to k
     crosses = ds * d < 0
     t = np.where(crosses, ds / np.where(crosses, ds - d, 1.0), 0.0)
-    crossing = s + t[:, None] * (p - s)
+    crossing = s + t[:, None] * (rows - s)
     # Each edge emits (crossing if it crosses, end vertex if kept), in edge order.
-    emitted = np.stack([crossing, p], axis=1).reshape(-1, 4)
+    emitted = np.stack([crossing, rows], axis=1).reshape(-1, rows.shape[1])
     keep = np.stack([crosses, d >= 0], axis=1).reshape(-1)
     out = emitted[keep]
-    return out if len(out) >= 3 else np.empty((0, 4))
+    return out if len(out) >= 3 else np.empty((0, rows.shape[1]))
+
+
+def clip_triangle_near(clip: ArrayLike, values: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
+    """Clip one triangle against the near plane, carrying its corners' attributes along.
+
+    The polygon is :func:`clip_polygon_near`'s, vertex for vertex. Every
+    attribute of a vertex (a world position, a normal, texture coordinates, a
+    colour) is blended exactly as its position is: a crossing ``s + t (e - s)``
+    on edge ``(s, e)`` gets the values ``v_s + t (v_e - v_s)`` with the same
+    ``t``. That is right in clip space, where the cut is made: clip
+    coordinates are an affine function of the scene point, so a blend of
+    clip coordinates is the same blend of the scene points (after the divide
+    by ``w`` it would not be). The pieces to draw are the fan ``(0, i, i + 1)``
+    of the polygon.
+
+    Parameters
+    ----------
+    clip : array_like, shape (3, 4)
+        The triangle's corners in clip space.
+    values : array_like, shape (3, k)
+        One row of attributes per corner, k >= 1.
+
+    Returns
+    -------
+    polygon : numpy.ndarray, shape (M, 4)
+        The clipped polygon, M = 0, 3 or 4.
+    polygon_values : numpy.ndarray, shape (M, k)
+        The attributes of its vertices.
+
+    Raises
+    ------
+    ValueError
+        If ``clip`` is not (3, 4) or ``values`` not (3, k), or either is not finite.
+
+    Examples
+    --------
+    The triangle of :func:`clip_polygon_near`'s example, with texture
+    coordinates: the cut halfway along edge 2 → 0 gets the ``uv`` halfway
+    between those corners'.
+
+    >>> polygon, uv = clip_triangle_near(
+    ...     [[0, 0, 1, 1], [2, 0, 1, 1], [0, 2, -3, 1]], [[0, 0], [1, 0], [0, 1]]
+    ... )
+    >>> uv
+    array([[0. , 0.5],
+           [0. , 0. ],
+           [1. , 0. ],
+           [0.5, 0.5]])
+    """
+    c = check_array(clip, "clip", (3, 4))
+    v = check_array(values, "values", (3, "k"))
+    if v.shape[1] < 1:
+        raise ValueError(f"values must have at least one column; got shape {v.shape}")
+    rows = _clip_rows(np.hstack([c, v]), c[:, 2] + c[:, 3])
+    return rows[:, :4], rows[:, 4:]

@@ -45,12 +45,12 @@ import pytest
 
 from grader import hidden
 from grader.compare import (
-    Mismatch,
     assert_close,
     assert_equal_int,
     assert_image_close,
     assert_list,
     assert_raises,
+    assert_same_cycle,
     assert_tuple,
 )
 from grader.plugin import public, question
@@ -369,27 +369,6 @@ def _convex_in_view(seed: int, n: int) -> np.ndarray:
     return np.column_stack([world, np.ones(n)]) @ m.T
 
 
-def _same_polygon(got, expected):
-    """The same vertices in the same cyclic order, starting anywhere."""
-    __tracebackhide__ = True
-    assert_close(got, expected, shape=expected.shape, atol=np.inf)
-    if len(expected) == 0:
-        return
-    # Start the answer's walk at its vertex nearest the reference's first one.
-    start = int(np.argmin(np.abs(got - expected[0]).max(axis=1)))
-    rolled = np.roll(got, -start, axis=0)
-    backwards = np.roll(got[::-1], start + 1 - len(got), axis=0)
-    if not np.allclose(rolled, expected, atol=ATOL, rtol=RTOL) and np.allclose(
-        backwards, expected, atol=ATOL, rtol=RTOL
-    ):
-        raise Mismatch(
-            "the vertices are right but in the reverse order: keep the polygon's winding",
-            expected=expected,
-            got=got,
-        )
-    assert_close(rolled, expected, atol=ATOL, rtol=RTOL)
-
-
 CLIP_CASES = [
     public(TRIANGLE_OUT_1, id="one vertex behind"),
     public(IN_FRONT, id="wholly in front"),
@@ -407,7 +386,9 @@ CLIP_CASES = [
 @question("clip_polygon_near", points=3)
 @pytest.mark.parametrize("polygon", CLIP_CASES)
 def test_clip_polygon_near(submission, polygon):
-    _same_polygon(submission.clip_polygon_near(polygon), ref.clip_polygon_near(polygon))
+    assert_same_cycle(
+        submission.clip_polygon_near(polygon), ref.clip_polygon_near(polygon), atol=ATOL, rtol=RTOL
+    )
 
 
 @question("clip_polygon_near", points=3)
