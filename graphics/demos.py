@@ -311,7 +311,14 @@ class DemoFigure:
         Returns the artist, so that it can be marked where it is made:
         ``marker = demo.changing(ax.plot([], [], "k+")[0])``.
         """
-        artist.set_animated(True)  # matplotlib's own flag: left out of the full draw
+        # matplotlib's own flag: left out of the full draw, and its changes do not make the
+        # figure stale. Its parts too (a legend's texts, an annotation's arrow), which it
+        # draws itself: a change to one of them is a change to it.
+        parts = [artist]
+        while parts:
+            part = parts.pop()
+            part.set_animated(True)
+            parts += part.get_children()
         self._changing.append(artist)
         axes = artist.axes
         if axes is not None and axes not in self._frames:

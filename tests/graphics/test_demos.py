@@ -60,6 +60,20 @@ def test_the_background_is_drawn_once_while_only_changing_artists_move():
     assert len(full_draws) == 1
 
 
+def test_a_changing_legends_text_changes_without_a_whole_redraw():
+    demo, marker, _ = scene()
+    legend = demo.changing(demo.axes[0].legend([marker], ["one"], loc="center", fontsize=6))
+    demo.png()
+    full_draws = []
+    draw = demo.figure.canvas.draw
+    demo.figure.canvas.draw = lambda: (full_draws.append(1), draw())[1]
+    for text in ("two", "three"):
+        legend.get_texts()[0].set_text(text)
+        shown = pixels(demo.png())
+    assert full_draws == []
+    np.testing.assert_array_equal(shown, redrawn_from_scratch(demo))
+
+
 def test_a_change_to_the_background_is_drawn_at_the_next_show():
     demo, marker, _ = scene()
     marker.set_data([5.0], [0.5])
