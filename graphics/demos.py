@@ -232,11 +232,13 @@ class DemoFigure:
 
     The artists that the sliders change are marked with :meth:`changing`. The
     rest of the figure, the background, is drawn once and kept as pixels:
-    :meth:`show` puts it back and draws only the changing artists over it (in
-    the order they were marked, above everything else but their axes' frame), so a redraw costs
-    what those artists cost plus the PNG's encoding. When anything else
-    changes (a static artist's data, an axis limit, a new artist), matplotlib
-    marks the figure stale and the next :meth:`show` draws the background again.
+    :meth:`show` puts it back and draws only the changing artists over it,
+    with their axes' frame, in the order of their ``zorder`` as a whole draw
+    would (an image under the frame, lines over a grid marked changing too).
+    A redraw costs what those artists cost plus the PNG's encoding. When
+    anything else changes (a static artist's data, an axis limit, a new
+    artist), matplotlib marks the figure stale and the next :meth:`show` draws
+    the background again.
 
     The figure has its own Agg canvas and never joins pyplot's list of
     figures, so pyplot never shows it a second time and nothing is left open.
@@ -302,7 +304,7 @@ class DemoFigure:
         FigureCanvasAgg(self.figure)
         self.axes = self.figure.subplots(nrows, ncols, **subplots) if nrows and ncols else None
         self._changing: list[Any] = []
-        self._frames: dict[Any, list[Any]] = {}
+        self._frame: set[Any] = set()
         self._background: Any = None
 
     def changing(self, artist: Any) -> Any:
@@ -321,12 +323,12 @@ class DemoFigure:
             parts += part.get_children()
         self._changing.append(artist)
         axes = artist.axes
-        if axes is not None and axes not in self._frames:
-            # Its axes' frame is drawn after it, as a whole draw would: a changing image
-            # would otherwise cover the frame.
-            self._frames[axes] = list(axes.spines.values())
-            for spine in self._frames[axes]:
+        if axes is not None and not any(spine in self._frame for spine in axes.spines.values()):
+            # Its axes' frame is drawn with it, as a whole draw would (above an image).
+            for spine in axes.spines.values():
                 spine.set_animated(True)
+                self._frame.add(spine)
+                self._changing.append(spine)
         return artist
 
     def _draw(self) -> None:
@@ -336,12 +338,10 @@ class DemoFigure:
             self._background = canvas.copy_from_bbox(self.figure.bbox)
         else:
             canvas.restore_region(self._background)
-        for artist in self._changing:
+        for artist in sorted(self._changing, key=lambda a: a.get_zorder()):  # stable
+            if artist in self._frame and not (artist.axes.axison and artist.axes.get_frame_on()):
+                continue  # a whole draw leaves out the frame of axes turned off
             self.figure.draw_artist(artist)
-        for axes, spines in self._frames.items():
-            if axes.axison and axes.get_frame_on():
-                for spine in spines:
-                    self.figure.draw_artist(spine)
 
     def png(self) -> bytes:
         """The figure as it is now, drawn into PNG bytes (zlib level ``PNG_COMPRESS_LEVEL``)."""

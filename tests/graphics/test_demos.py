@@ -60,6 +60,22 @@ def test_the_background_is_drawn_once_while_only_changing_artists_move():
     assert len(full_draws) == 1
 
 
+def test_changing_artists_are_drawn_in_zorder_whatever_order_they_were_marked_in():
+    from matplotlib.collections import PolyCollection
+
+    demo = DemoFigure(figsize=(2, 2), dpi=40)
+    demo.axes.set(xlim=(0, 4), ylim=(0, 4))
+    line = demo.changing(demo.axes.plot([], [], "k-", lw=3)[0])  # zorder 2
+    square = demo.changing(demo.axes.add_collection(PolyCollection([], facecolors="C1")))
+    demo.png()
+    line.set_data([0, 4], [2, 2])
+    square.set_verts([[[1, 1], [3, 1], [3, 3], [1, 3]]])  # zorder 1: under the line
+    shown = pixels(demo.png())
+    np.testing.assert_array_equal(shown, redrawn_from_scratch(demo))
+    middle = shown[37:44, 40].max(axis=-1)  # down the middle: the line, over the square
+    assert middle.min() < 60  # orange (255, 127, 14) if the square were over it
+
+
 def test_a_changing_legends_text_changes_without_a_whole_redraw():
     demo, marker, _ = scene()
     legend = demo.changing(demo.axes[0].legend([marker], ["one"], loc="center", fontsize=6))
