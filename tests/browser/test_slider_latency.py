@@ -31,6 +31,7 @@ SLIDERS = [
     ("07_illumination.ipynb", "ambient ka", 0),
     ("10_visible_surfaces.ipynb", "eye elevation (°)", 0),
     ("11_rasterization.ipynb", "start x", 0),  # show_lines' (show_endpoint_order's is 1)
+    ("12_your_renderer.ipynb", "eye azimuth (°)", 0),
 ]
 
 # Arm the page for one key press on `handle`: the time it is pressed, the time the new figure
@@ -89,6 +90,10 @@ def _press_times(page, label: str, which: int, presses: int) -> list[float]:
 def test_key_press_to_new_figure(page, lab_url, lab_root, open_and_run_all, notebook, label, which):
     source = Path(os.environ.get("SLIDER_LATENCY_FROM", ROOT / "solutions"))
     shutil.copy(source / notebook, lab_root / notebook)
+    if notebook.startswith("12_"):  # it runs notebooks 01-11, found beside it (grader.mine)
+        for path in source.glob("[01][0-9]_*.ipynb"):
+            if path.name[:2] < "12":
+                shutil.copy(path, lab_root / path.name)
     open_and_run_all(page, lab_url, notebook)
     times = _press_times(page, label, which, PRESSES)
     assert len(times) == PRESSES and all(t > 0 for t in times), times

@@ -28,7 +28,18 @@ def error_outputs(page) -> list[str]:
 
 SOLUTIONS = sorted(p.name for p in (ROOT / "solutions").glob("*.ipynb"))
 # Notebooks whose check() cells show image answers as pictures during Run All.
-CHECKS_WITH_PICTURES = {"11_rasterization.ipynb"}
+CHECKS_WITH_PICTURES = {"11_rasterization.ipynb", "12_your_renderer.ipynb"}
+# Notebook 12 runs the notebooks it is built from, found beside it (grader.mine).
+BUILT_FROM = {"12_your_renderer.ipynb": [f"{n:02d}_" for n in range(1, 12)]}
+
+
+def copy_with_its_sources(folder: Path, notebook: str, lab_root: Path) -> None:
+    """Copy ``notebook`` into ``lab_root``, with the notebooks it is built from."""
+    shutil.copy(folder / notebook, lab_root / notebook)
+    for prefix in BUILT_FROM.get(notebook, []):
+        for path in folder.glob(f"{prefix}*.ipynb"):
+            shutil.copy(path, lab_root / path.name)
+
 
 # In the page: each slider's label (and whether it is cut off), its handle's value and
 # range, and the figures of its cell's output.
@@ -114,7 +125,7 @@ def _move(page, slider: dict) -> str | None:
 def test_every_slider_redraws_its_figure_in_place(
     page, lab_url, lab_root, open_and_run_all, notebook
 ):
-    shutil.copy(ROOT / "solutions" / notebook, lab_root / notebook)
+    copy_with_its_sources(ROOT / "solutions", notebook, lab_root)
     open_and_run_all(page, lab_url, notebook)
     assert error_outputs(page) == []
     if notebook in CHECKS_WITH_PICTURES:
