@@ -39,7 +39,7 @@ def released(tmp_path_factory):
 
 def test_every_suite_has_a_solution_and_a_learner_notebook():
     names = [stem.removeprefix("q") for stem in NOTEBOOKS]
-    assert len(names) == 11
+    assert len(names) == 12
     for name in names:
         assert (ROOT / "solutions" / f"{name}.ipynb").is_file()
         assert (ROOT / "notebooks" / f"{name}.ipynb").is_file()
@@ -47,7 +47,7 @@ def test_every_suite_has_a_solution_and_a_learner_notebook():
 
 def test_the_solutions_get_full_marks(solutions):
     _, results = solutions
-    assert len(results) == 11
+    assert len(results) == 12
     for result in results:
         assert result.error is None, result.error
         assert result.max > 0
@@ -58,7 +58,7 @@ def test_the_solutions_get_full_marks(solutions):
 
 def test_the_released_notebooks_get_zero(released):
     _, results = released
-    assert len(results) == 11
+    assert len(results) == 12
     for result in results:
         assert result.error is None, result.error
         assert result.max > 0

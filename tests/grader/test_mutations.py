@@ -15,6 +15,7 @@ interfere), and each round is one in-process ``run_suite``.
 from __future__ import annotations
 
 import itertools
+import types
 from collections import defaultdict
 from functools import cache
 from typing import Any, NamedTuple
@@ -29,8 +30,10 @@ from graphics import (
     color,
     illumination,
     picking,
+    pipeline,
     polygons,
     rasterization,
+    render,
     shading,
     textures,
     transforms,
@@ -1508,6 +1511,133 @@ def _triangle_yx(a, b, c, width, height):
 
 add(NB, "fill_triangle", "weights for (b, c, a)", _triangle_weights_rotated)
 add(NB, "fill_triangle", "pixels as (y, x)", _triangle_yx)
+
+
+# --- 12 your renderer ---
+
+NB = "12_your_renderer"
+P = pipeline
+
+
+def _window_no_divide(clip, width, height):
+    c = _arr(clip)
+    return render.viewport(c[:, :3], width, height)
+
+
+def _window_y_up(clip, width, height):
+    window = P.to_window(clip, width, height)
+    window[:, 1] = height - window[:, 1]
+    return window
+
+
+def _window_ndc_depth(clip, width, height):
+    window = P.to_window(clip, width, height)
+    window[:, 2] = 2.0 * window[:, 2] - 1.0
+    return window
+
+
+def _window_any_w(clip, width, height):
+    c = _arr(clip)
+    return render.viewport(c[:, :3] / c[:, 3:], width, height)
+
+
+add(NB, "to_window", "no perspective divide", _window_no_divide)
+add(NB, "to_window", "y up (no flip)", _window_y_up)
+add(NB, "to_window", "depth left in [-1, 1]", _window_ndc_depth)
+add(NB, "to_window", "divides by w <= 0 instead of raising", _window_any_w)
+
+
+def _clip_values_of_nearest_corner(clip, values):
+    polygon, _ = visibility.clip_triangle_near(clip, values)
+    c, v = _arr(clip), _arr(values)
+    nearest = np.argmin(np.abs(polygon[:, None, :] - c[None]).sum(axis=2), axis=1)
+    return polygon, v[nearest] if len(polygon) else np.empty((0, v.shape[1]))
+
+
+def _clip_values_after_divide(clip, values):
+    """The values blended by where the vertex lands after the divide by w (wrong)."""
+    polygon, _ = visibility.clip_triangle_near(clip, values)
+    c, v = _arr(clip), _arr(values)
+    if not len(polygon):
+        return polygon, np.empty((0, v.shape[1]))
+    ndc, corners = polygon[:, :3] / polygon[:, 3:], c[:, :3] / c[:, 3:]
+    system = np.vstack([corners.T, np.ones(3)])
+    blend = np.linalg.lstsq(system, np.vstack([ndc.T, np.ones(len(ndc))]), rcond=None)[0].T
+    return polygon, blend @ v
+
+
+def _clip_unchecked(clip, values):
+    c, v = _arr(clip), _arr(values)
+    if len(v) != 3:
+        return c, v
+    return visibility.clip_triangle_near(c, v)
+
+
+add(NB, "clip_triangle_near", "values of the nearest corner", _clip_values_of_nearest_corner)
+add(NB, "clip_triangle_near", "values blended after the divide", _clip_values_after_divide)
+add(NB, "clip_triangle_near", "no check of the values' shape", _clip_unchecked)
+
+
+def _solution_stage_swapped(**stages):
+    """The solution's render_scene with some of its stages replaced (its globals changed)."""
+
+    def render_scene(*args, **kwargs):
+        from tests.grader.test_solutions_agree import solution_namespace
+
+        original = solution_namespace(NB)["render_scene"]
+        swapped = types.FunctionType(
+            original.__code__,
+            {**original.__globals__, **stages},
+            original.__name__,
+            original.__defaults__,
+            original.__closure__,
+        )
+        swapped.__kwdefaults__ = original.__kwdefaults__
+        return swapped(*args, **kwargs)
+
+    return render_scene
+
+
+def _window_far_first(clip, width, height):
+    window = P.to_window(clip, width, height)
+    window[:, 2] = 1.0 - window[:, 2]
+    return window
+
+
+def _drop_crossing(clip, values):
+    c, v = _arr(clip), _arr(values)
+    if np.any(c[:, 2] + c[:, 3] < 0):
+        return np.empty((0, 4)), np.empty((0, v.shape[1]))
+    return c, v
+
+
+add(
+    NB,
+    "render_scene",
+    "affine texture coordinates (screen weights)",
+    _solution_stage_swapped(perspective_weights=lambda bary, w: _arr(bary)),
+)
+add(
+    NB,
+    "render_scene",
+    "no near-plane clip (divides by w < 0)",
+    _solution_stage_swapped(
+        clip_triangle_near=lambda clip, values: (_arr(clip), _arr(values)),
+        to_window=_window_any_w,
+    ),
+)
+add(
+    NB,
+    "render_scene",
+    "triangles crossing the near plane dropped",
+    _solution_stage_swapped(clip_triangle_near=_drop_crossing),
+)
+add(
+    NB,
+    "render_scene",
+    "depth test the wrong way round (farthest wins)",
+    _solution_stage_swapped(to_window=_window_far_first),
+)
 
 
 # --- The tests ---

@@ -31,6 +31,7 @@ NOTEBOOKS = [
     "09_textures",
     "10_visible_surfaces",
     "11_rasterization",
+    "12_your_renderer",
 ]
 
 

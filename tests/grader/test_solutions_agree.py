@@ -36,8 +36,10 @@ from grader.compare import (
     assert_valid_triangulation,
 )
 from grader.errors import SubmissionError
+from grader.mine import run_my_notebooks
 from grader.plugin import run_suite
 from grader.submission import Call, Submission
+from grader.suites import find_suites
 from tests.grader.test_questions import NOTEBOOKS, reference_namespace
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -48,10 +50,14 @@ ATOL = 1e-12
 
 @cache
 def solution_namespace(notebook: str) -> dict[str, Any]:
-    """The solution notebook's code cells (not ``demo`` or ``check``), run in one namespace."""
+    """The solution notebook's code cells (not ``demo`` or ``check``), run in one namespace,
+    after the solutions it is built from (``USES``: :func:`grader.mine.run_my_notebooks`)."""
     loaded = notebook_reader.load(ROOT / "solutions" / f"{notebook}.ipynb", NOTEBOOKS)
     assert loaded.notebook == notebook and loaded.cells
     namespace: dict[str, Any] = {"__name__": f"solution_{notebook}"}
+    if find_suites()[notebook].uses:
+        mine = run_my_notebooks(namespace, notebook, folder=ROOT / "solutions", quiet=True)
+        assert (mine.absent, mine.failed, mine.missing) == ([], [], {}), mine.summary()
     for cell in loaded.cells:
         exec(compile(cell.source, f"<{notebook} cell {cell.number}>", "exec"), namespace)  # noqa: S102
     return namespace
