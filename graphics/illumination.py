@@ -504,19 +504,24 @@ def _power(x: np.ndarray, exponent: float) -> np.ndarray:
     """``x ** exponent`` for ``x >= 0``; a whole exponent by repeated squaring.
 
     The power is the costliest operation of the model: the usual whole
-    shininess (8, 32, 100) takes a few multiplications instead of ``pow``.
+    shininess (8, 32, 100) takes a few multiplications instead of ``pow``
+    (32 is five squarings).
     """
     if not float(exponent).is_integer() or exponent > 2**16:
         return np.power(x, exponent)
     e = int(exponent)
-    result = np.ones(np.shape(x))
-    square = np.array(x, dtype=np.float64)
-    while e:
+    if e == 0:
+        return np.ones(np.shape(x))
+    square = np.array(x, dtype=np.float64)  # x^1, x^2, x^4, ...: one per bit of e
+    while not e & 1:
+        square *= square
+        e >>= 1
+    result = square.copy() if e > 1 else square  # the lowest bit of e
+    while e > 1:
+        e >>= 1
+        square *= square
         if e & 1:
             result *= square
-        e >>= 1
-        if e:
-            square *= square
     return result
 
 
@@ -526,9 +531,14 @@ def _unit(v: np.ndarray, name: str) -> np.ndarray:
     The message of :func:`graphics._checks.normalize` on ``v.T``.
     """
     length = np.sqrt(dot_columns(v, v))
-    if not np.all(length > _TINY):
+    if not _all_above_tiny(length):
         normalize(v.T, name)  # raises, naming the first zero vector
     return v / length
+
+
+def _all_above_tiny(length: np.ndarray) -> bool:
+    """Whether every length is over ``_TINY`` (and none is NaN), in one pass."""
+    return not len(length) or bool(length.min() > _TINY)
 
 
 def shade_rows(
@@ -648,27 +658,30 @@ def _shade_chunk(
     """
     view = eye[:, None] - points
     length = np.sqrt(dot_columns(view, view))
-    if checked and not np.all(length > _TINY):
+    if checked and not _all_above_tiny(length):
         return False
     view /= length
-    out[:] = material.ke[:, None]
+    # The emission and every light's ambient term are the same at all points.
+    out[:] = (material.ke + sum(light.ambient * material.ka for light in lights))[:, None]
     for light in lights:
         to_light = light.position[:, None] - points
         distance = np.sqrt(dot_columns(to_light, to_light))
-        if checked and not np.all(distance > _TINY):
+        if checked and not _all_above_tiny(distance):
             return False
         to_light /= distance
         diffuse, specular = lambert_and_highlight(normals, to_light, view, material.shininess)
-        lit = (light.diffuse * material.kd)[:, None] * diffuse
-        lit += (light.specular * material.ks)[:, None] * specular
+        kd, ks = light.diffuse * material.kd, light.specular * material.ks
         c, linear, quadratic = light.attenuation
         if linear or quadratic:
-            lit *= _attenuation(distance, c, linear, quadratic)
+            factor = _attenuation(distance, c, linear, quadratic)
+            diffuse *= factor
+            specular *= factor
         elif c > 1.0:
             # No distance terms: the factor min(1, 1/c) is the same for every
             # point, and 1 (nothing to do) for c <= 1, as by default.
-            lit *= 1.0 / c
-        out += (light.ambient * material.ka)[:, None]
-        out += lit
+            kd, ks = kd / c, ks / c
+        for channel in range(3):
+            out[channel] += kd[channel] * diffuse
+            out[channel] += ks[channel] * specular
     np.clip(out, 0.0, 1.0, out=out)
     return True

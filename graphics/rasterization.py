@@ -901,9 +901,11 @@ def fill_triangles(triangles: ArrayLike, width: int, height: int) -> tuple[np.nd
        ``x_left <= x < x_right`` (the half-open rule: a centre on a left or
        top edge is in, on a right or bottom edge out); the spans' pixels
        come out of another ``repeat``.
-    4. *Barycentric weights*: by sub-areas (as
-       :func:`graphics.polygons.barycentric`) at each span's first pixel,
-       then stepped along the span, where each weight is affine in ``x``.
+    4. *Barycentric weights*: each weight is affine on the screen, a plane
+       whose gradient comes from the sub-area formula (as
+       :func:`graphics.polygons.barycentric`); it is evaluated at each
+       span's first pixel (its value at corner 0 plus the gradient times the
+       offset from there), then stepped along the span.
 
     Triangles of either winding are drawn; zero-area ones cover nothing
     (:func:`fill_triangle` raises for them: one triangle of zero area is a
@@ -958,8 +960,8 @@ def fill_triangles(triangles: ArrayLike, width: int, height: int) -> tuple[np.nd
     tri = check_array(triangles, "triangles", ("T", 3, 2))
     w, h = _check_size(width, height)
     pixel, which, bary = fill_triangles_rows(tri[..., 0].T.copy(), tri[..., 1].T.copy(), w, h)
-    py, px = np.divmod(pixel, w)
-    return np.stack([px, py], axis=1), which, np.ascontiguousarray(bary.T)
+    py, px = np.divmod(pixel.astype(np.int64), w)
+    return np.stack([px, py], axis=1), which.astype(np.int64), np.ascontiguousarray(bary.T)
 
 
 def fill_triangles_rows(
@@ -997,10 +999,11 @@ def fill_triangles_rows(
 
     Returns
     -------
-    pixel : numpy.ndarray of int64, shape (K,)
-        Each fragment's pixel as the linear index ``y * width + x``.
-    triangle : numpy.ndarray of int64, shape (K,)
-        Which triangle it belongs to.
+    pixel : numpy.ndarray of int32, shape (K,)
+        Each fragment's pixel as the linear index ``y * width + x`` (int64
+        for an image of more than ``2**31 - 1`` pixels).
+    triangle : numpy.ndarray of int32, shape (K,)
+        Which triangle it belongs to (int64 beyond ``2**31 - 1`` triangles).
     bary : numpy.ndarray, shape (3, K) or (C, K)
         Its barycentric weights, as rows; or, with ``values``, the values
         interpolated there.
@@ -1011,7 +1014,7 @@ def fill_triangles_rows(
     >>> y = np.array([[0.0], [0.0], [4.0]])
     >>> pixel, triangle, bary = fill_triangles_rows(x, y, 5, 5)
     >>> pixel[:5], triangle[:5]
-    (array([0, 1, 2, 3, 5]), array([0, 0, 0, 0, 0]))
+    (array([0, 1, 2, 3, 5], dtype=int32), array([0, 0, 0, 0, 0], dtype=int32))
     >>> bary[:, 1]
     array([0.75, 0.25, 0.  ])
 
@@ -1020,6 +1023,7 @@ def fill_triangles_rows(
     >>> fill_triangles_rows(x, y, 5, 5, values=np.array([[[0.0], [1.0], [2.0]]]))[2][:, :5]
     array([[0.  , 0.25, 0.5 , 0.75, 0.5 ]])
     """
+    triangle_count = x.shape[1]
     area = twice_area(x[0], y[0], x[1], y[1], x[2], y[2])
     live = np.flatnonzero(area != 0)
     every = len(live) == len(area)
@@ -1038,8 +1042,10 @@ def fill_triangles_rows(
         found[2] = tri if every else live[tri]
         spans.append(found)
     counts = [int(found[1].sum()) for found in spans]
-    pixel = np.empty(sum(counts), dtype=np.int64)
-    which = np.empty(sum(counts), dtype=np.int64)
+    # A fragment's pixel and triangle as int32 when they fit: half the memory,
+    # and the arrays over every fragment are the largest of the pipeline.
+    pixel = np.empty(sum(counts), dtype=_index_type(width * height))
+    which = np.empty(sum(counts), dtype=_index_type(triangle_count))
     interpolated = np.empty((2 if values is None else len(values), sum(counts)))
     at = 0
     for found, count in zip(spans, counts, strict=True):
@@ -1049,6 +1055,11 @@ def fill_triangles_rows(
     if values is None:  # the third weight is what the other two leave
         interpolated = np.concatenate([interpolated, [1.0 - interpolated[0] - interpolated[1]]])
     return pixel, which, interpolated
+
+
+def _index_type(count: int) -> type:
+    """The integer type for indices below ``count``: int32 where it suffices."""
+    return np.int32 if count <= np.iinfo(np.int32).max else np.int64
 
 
 def _triangle_spans(
@@ -1077,40 +1088,61 @@ def _triangle_spans(
     # ceil(y_middle) <= y < ceil(y_bottom), cut to the window. Part 2 t is the
     # upper part of triangle t, 2 t + 1 its lower part; the short edge of
     # each part starts at the part's top corner.
-    first = np.clip(np.ceil(sy), 0, height).astype(np.int64)
-    counts = np.stack([first[1] - first[0], first[2] - first[1]], axis=1).ravel()
-    part = np.repeat(np.arange(len(counts)), counts)
-    tri = part >> 1
-    offsets = np.cumsum(counts) - counts
-    row_y = (first[:2].T.ravel() - offsets)[part] + np.arange(len(part))
-    yy = row_y.astype(np.float64)
-    short_x, short_y = sx[:2].T.ravel(), sy[:2].T.ravel()
-    short_slope = np.stack([slope_upper, slope_lower], axis=1).ravel()
-    # 3. The crossings of the long and the short edge, and the spans between.
-    x_long = sx[0][tri] + (yy - sy[0][tri]) * slope_long[tri]
-    x_short = short_x[part] + (yy - short_y[part]) * short_slope[part]
-    start = np.clip(np.ceil(np.minimum(x_long, x_short)), 0, width).astype(np.int64)
-    end = np.clip(np.ceil(np.maximum(x_long, x_short)), 0, width).astype(np.int64)
-    keep = np.flatnonzero(start < end)
-    tri, row_y, yy, start, end = tri[keep], row_y[keep], yy[keep], start[keep], end[keep]
-    # 4. The weights by sub-areas at each span's first pixel, and their step
-    # from one pixel to the next (the same all over a triangle).
+    first = np.clip(np.ceil(sy), 0, height)  # whole numbers
+    counts = _interleave(first[1] - first[0], first[2] - first[1]).astype(np.int64)
+    lines = counts[0::2] + counts[1::2]  # per triangle
+    # 3. The planes of the values (or of the first two weights): their value
+    # at corner 0 and their change per pixel along x (the step along a span)
+    # and along y. A value is mixed from the corners' values like the
+    # weights, v2 + (v0 - v2) w0 + (v1 - v2) w1.
     inverse = 1.0 / area
-    step_a, step_b = (y[1] - y[2]) * inverse, (y[2] - y[0]) * inverse
-    ax, ay, bx, by, cx, cy = x[0][tri], y[0][tri], x[1][tri], y[1][tri], x[2][tri], y[2][tri]
-    first_x = start.astype(np.float64)
-    wa, wb = twice_area(first_x, yy, bx, by, cx, cy), twice_area(first_x, yy, cx, cy, ax, ay)
-    wa *= inverse[tri]
-    wb *= inverse[tri]
+    weight_dx = np.stack([(y[1] - y[2]) * inverse, (y[2] - y[0]) * inverse])
+    weight_dy = np.stack([(x[2] - x[1]) * inverse, (x[0] - x[2]) * inverse])
     if values is None:
-        begin, step = np.stack([wa, wb]), np.stack([step_a[tri], step_b[tri]])
+        at_corner = np.stack([np.ones_like(area), np.zeros_like(area)])
+        dx, dy = weight_dx, weight_dy
     else:
-        # A value and its step are mixed from the corners' values like the
-        # weights: sum_j value_j * weight_j.
-        q = np.take(values, tri, axis=2)
-        begin = q[:, 0] * wa + q[:, 1] * wb + q[:, 2] * (1.0 - wa - wb)
-        step = q[:, 0] * step_a[tri] + q[:, 1] * step_b[tri] - q[:, 2] * (step_a + step_b)[tri]
-    return [row_y * width + start, end - start, tri, begin, step]
+        at_corner = values[:, 0]
+        from_first, from_second = values[:, 0] - values[:, 2], values[:, 1] - values[:, 2]
+        dx = from_first * weight_dx[0] + from_second * weight_dx[1]
+        dy = from_first * weight_dy[0] + from_second * weight_dy[1]
+    # 4. Every scan line gets what it needs of its triangle and of its part,
+    # repeated once per line (one repeat of all the rows at once is much
+    # faster than a gather of each).
+    count = len(at_corner)
+    per_line = np.repeat(
+        np.vstack([sx[0], sy[0], slope_long, x[0], y[0], at_corner, dx, dy]), lines, axis=1
+    )
+    long_x, long_y, long_slope, corner_x, corner_y = per_line[:5]
+    at_corner, dx, dy = per_line[5:].reshape(3, count, -1)
+    part_rows = [
+        _interleave(first[0], first[1])
+        - (np.cumsum(counts) - counts),  # its first line's y - index
+        _interleave(sx[0], sx[1]),
+        _interleave(sy[0], sy[1]),
+        _interleave(slope_upper, slope_lower),
+    ]
+    first_y, short_x, short_y, short_slope = np.repeat(np.stack(part_rows), counts, axis=1)
+    yy = first_y + np.arange(len(first_y))  # each scan line's y
+    # 5. The crossings of the long and the short edge, and the spans between.
+    x_long = long_x + (yy - long_y) * long_slope
+    x_short = short_x + (yy - short_y) * short_slope
+    start = np.clip(np.ceil(np.minimum(x_long, x_short)), 0, width)
+    end = np.clip(np.ceil(np.maximum(x_long, x_short)), 0, width)
+    # 6. The values at each span's first pixel, and their step to the next.
+    begin = at_corner + dx * (start - corner_x) + dy * (yy - corner_y)
+    tri = np.repeat(np.arange(len(area)), lines)
+    spans = [(yy * width + start).astype(np.int64), (end - start).astype(np.int64), tri]
+    keep = np.flatnonzero(start < end)
+    if len(keep) < len(start):
+        spans = [np.take(a, keep) for a in spans]
+        begin, dx = np.take(begin, keep, axis=1), np.take(dx, keep, axis=1)
+    return [*spans, begin, dx]
+
+
+def _interleave(upper: np.ndarray, lower: np.ndarray) -> np.ndarray:
+    """``upper[0], lower[0], upper[1], lower[1], ...``: per triangle, per part."""
+    return np.stack([upper, lower], axis=1).ravel()
 
 
 def _span_pixels(

@@ -618,17 +618,13 @@ def render(
 
     # 2.-6. Clip, divide, cull, rasterize and depth-test: the visible fragments.
     triangles, frags = _visible(world, f, view, projection, w, h)
+    pixel, triangle = frags.pixel, frags.triangle
+    del frags  # the depths are done with: less memory held while shading
 
     # 7. Shade the visible fragments only, over the background.
-    # (np.zeros gets memory the system has zeroed already, so the usual black
-    # background costs no pass over the image.)
-    image = np.zeros((h * w, 3))
-    if back.any():
-        image[:] = back
-    if len(frags.pixel):
-        mirrored = bool(np.linalg.det(model[:3, :3]) < 0)
-        scene = _Scene(world, f, normals, eye, lights, tex, coords, mirrored)
-        _shade(image, shading, material, scene, triangles, frags, w)
+    mirrored = bool(np.linalg.det(model[:3, :3]) < 0)
+    scene = _Scene(world, f, normals, eye, lights, tex, coords, mirrored)
+    image = _shade(shading, material, scene, triangles, pixel, triangle, w, h, back)
     return image.reshape(h, w, 3)
 
 
@@ -668,21 +664,23 @@ _CHUNK = 2**13
 
 
 def _shade(
-    image: np.ndarray,
     shading: str,
     material: Material,
     scene: _Scene,
     triangles: _Triangles,
-    frags: _Fragments,
+    pixel: np.ndarray,
+    triangle: np.ndarray,
     width: int,
-) -> None:
-    """Stage 7: colour the visible fragments into ``image`` (W H, 3), a chunk at a time.
+    height: int,
+    background: np.ndarray,
+) -> np.ndarray:
+    """Stage 7: the image (H W, 3), the fragment ``triangle`` seen at each ``pixel`` coloured.
 
     ``"flat"`` lights each visible face once, at its centroid, with its face
     normal; ``"gouraud"`` lights the vertices and interpolates the colours;
-    ``"phong"`` interpolates positions and normals and lights every fragment.
-    A texture tints the ambient, diffuse and emitted light; the specular
-    highlight, lit apart, is added on top.
+    ``"phong"`` interpolates positions and normals and lights every fragment,
+    a chunk at a time. A texture tints the ambient, diffuse and emitted
+    light; the specular highlight, lit apart, is added on top.
     """
     if scene.texture is None:
         materials = [material]
@@ -699,65 +697,77 @@ def _shade(
         for m in materials:
             at_vertices = shade_rows(scene.world.T, scene.normals.T, scene.eye, scene.lights, m)
             per_corner.append(_per_corner(at_vertices.T, triangles))
-    else:
-        at_triangles = _flat_colours(scene, triangles, frags, materials)
+    elif len(pixel):
+        at_triangles = _flat_colours(scene, triangles, triangle, materials)
     if scene.uv is not None:
         per_corner.append(_uv_per_corner(scene, triangles))
     planes = _screen_planes(np.concatenate(per_corner), triangles) if per_corner else None
+    del per_corner
 
-    for start in range(0, len(frags.pixel), _CHUNK):
-        pixel = frags.pixel[start : start + _CHUNK]
-        tri = frags.triangle[start : start + _CHUNK]
-        values = None if planes is None else _at_fragments(planes, triangles, pixel, tri, width)
+    # (np.zeros gets memory the system has zeroed already, so the usual black
+    # background costs no pass over the image.)
+    image = np.zeros((height * width, 3))
+    if background.any():
+        image[:] = background
+    for start in range(0, len(pixel), _CHUNK):
+        chunk = pixel[start : start + _CHUNK]
+        tri = triangle[start : start + _CHUNK]
+        if planes is not None:
+            over_w = _at_fragments(planes, chunk, tri, width)
+            w = 1.0 / over_w[-1]
         if shading == "phong":
+            # A normal is a direction: lighting normalizes it, so its 1 / w
+            # factor needs no dividing out.
+            points, normals = over_w[:3] * w, over_w[3:6]
             try:
-                lit = [
-                    light_rows(values[:3], values[3:6], scene.eye, scene.lights, m)
-                    for m in materials
-                ]
+                lit = [light_rows(points, normals, scene.eye, scene.lights, m) for m in materials]
             except ValueError:
-                _raise_for_all(planes, triangles, frags, width, scene, materials)
+                _raise_for_all(planes, pixel, triangle, width, scene, materials)
                 raise
         elif shading == "gouraud":
-            lit = [values[3 * i : 3 * i + 3] for i in range(len(materials))]
+            lit = [over_w[3 * i : 3 * i + 3] * w for i in range(len(materials))]
+            # Interpolated colours may stray past 1 by a rounding error.
+            for colours in lit:
+                np.clip(colours, 0.0, 1.0, out=colours)
         else:
             lit = [np.take(colours, tri, axis=1) for colours in at_triangles]
         if scene.texture is None:
             (colour,) = lit
         else:
-            texel = sample_bilinear(scene.texture, values[-2:].T)
+            texel = sample_bilinear(scene.texture, (over_w[-3:-1] * w).T)
             colour = texel.T * lit[0] + lit[1]
-        # Interpolated colours may stray past 1 by a rounding error. (One
-        # channel at a time: a scatter of contiguous rows is faster than one
-        # of columns.)
-        np.clip(colour, 0.0, 1.0, out=colour)
+            np.clip(colour, 0.0, 1.0, out=colour)
+        # One channel at a time: a scatter of contiguous rows is faster than
+        # one of columns.
         for channel in range(3):
-            image[pixel, channel] = colour[channel]
+            image[:, channel][chunk] = colour[channel]
+    return image
 
 
 def _raise_for_all(
     planes: np.ndarray,
-    triangles: _Triangles,
-    frags: _Fragments,
+    pixel: np.ndarray,
+    triangle: np.ndarray,
     width: int,
     scene: _Scene,
     materials: list[Material],
 ) -> None:
     """Raise what shading all the fragments at once raises: the index among all, not in a chunk."""
-    values = _at_fragments(planes, triangles, frags.pixel, frags.triangle, width)
+    over_w = _at_fragments(planes, pixel, triangle, width)
     for m in materials:
-        shade_rows(values[:3], values[3:6], scene.eye, scene.lights, m)
+        shade_rows(over_w[:3] / over_w[-1], over_w[3:6], scene.eye, scene.lights, m)
 
 
 def _flat_colours(
-    scene: _Scene, triangles: _Triangles, frags: _Fragments, materials: list[Material]
+    scene: _Scene, triangles: _Triangles, triangle: np.ndarray, materials: list[Material]
 ) -> list[np.ndarray]:
     """The colour (3, T) of each triangle under each material, lit at its face's centroid.
 
-    Only the faces seen are lit (the others are left black).
+    Only the faces seen (``triangle``, the one at each visible fragment) are
+    lit; the others are left black.
     """
     seen = np.zeros(len(triangles.face), dtype=bool)
-    seen[frags.triangle] = True
+    seen[triangle] = True
     faces, back_index = np.unique(triangles.face[seen], return_inverse=True)
     centroids = scene.world[scene.faces[faces]].mean(axis=1)
     colours = []
@@ -806,9 +816,9 @@ def _screen_planes(values: np.ndarray, triangles: _Triangles) -> np.ndarray:
 
     Each plane is its value at corner 0 and its gradient ``(d/dx, d/dy)`` in
     window coordinates: what stepping along a span adds per pixel, and from
-    one scan line to the next. Returned as rows (3 (C + 1), T): the C + 1
+    one scan line to the next. Returned as rows (3 (C + 1) + 2, T): the C + 1
     values at corner 0 (the last one ``1 / w``), then their d/dx, then their
-    d/dy.
+    d/dy, then the window x and y of corner 0.
     """
     count, triangle_count = len(values) + 1, values.shape[2]
     q = np.empty((count, 3, triangle_count))  # value / w at the corners, then 1 / w
@@ -816,8 +826,8 @@ def _screen_planes(values: np.ndarray, triangles: _Triangles) -> np.ndarray:
     q[-1] = triangles.inverse_w
     x, y = triangles.x, triangles.y
     inverse = 1.0 / twice_area(x[0], y[0], x[1], y[1], x[2], y[2])
-    planes = np.empty((3, count, triangle_count))
-    origin, ddx, ddy = planes
+    planes = np.empty((3 * count + 2, triangle_count))
+    origin, ddx, ddy = planes[: 3 * count].reshape(3, count, triangle_count)
     origin[:] = q[:, 0]
     # The changes from corner 0 to corners 1 and 2 (in place: q is not needed
     # after), and the gradient that makes them:
@@ -829,25 +839,24 @@ def _screen_planes(values: np.ndarray, triangles: _Triangles) -> np.ndarray:
     ddx -= d2 * ((y[1] - y[0]) * inverse)
     np.multiply(d2, (x[1] - x[0]) * inverse, out=ddy)
     ddy -= d1 * ((x[2] - x[0]) * inverse)
-    return planes.reshape(3 * count, triangle_count)
+    planes[-2], planes[-1] = x[0], y[0]
+    return planes
 
 
-def _at_fragments(
-    planes: np.ndarray, triangles: _Triangles, pixel: np.ndarray, tri: np.ndarray, width: int
-) -> np.ndarray:
-    """Perspective-correct values (C, K) at fragments, from :func:`_screen_planes`.
+def _at_fragments(planes: np.ndarray, pixel: np.ndarray, tri: np.ndarray, width: int) -> np.ndarray:
+    """``value / w`` and ``1 / w`` (C + 1, K) at fragments, from :func:`_screen_planes`.
 
-    ``value / w`` and ``1 / w`` are affine on the screen, so each is its
-    value at the triangle's corner 0 plus its gradient times the offset from
-    that corner; their quotient is the value (OpenGL's interpolation).
+    Each is affine on the screen, so it is its value at the triangle's corner
+    0 plus its gradient times the offset from that corner. Dividing by the
+    last row gives the perspective-correct values (OpenGL's interpolation).
     """
-    count = len(planes) // 3
-    plane = np.take(planes, tri, axis=1)  # (3 (C + 1), K)
+    count = (len(planes) - 2) // 3
+    origin, ddx, ddy = planes[:-2].reshape(3, count, -1)
     py, px = np.divmod(pixel, width)
-    dx = px - np.take(triangles.x[0], tri)
-    dy = py - np.take(triangles.y[0], tri)
-    values = plane[count : 2 * count] * dx
-    values += plane[2 * count :] * dy
-    values += plane[:count]
-    values[:-1] *= 1.0 / values[-1]
-    return values[:-1]
+    x0, y0 = np.take(planes[-2:], tri, axis=1)
+    # (Gathered one kind of row at a time, the temporaries stay small.)
+    values = np.take(ddx, tri, axis=1)
+    values *= px - x0
+    values += np.take(ddy, tri, axis=1) * (py - y0)
+    values += np.take(origin, tri, axis=1)
+    return values
