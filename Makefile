@@ -41,8 +41,9 @@ bench: $(STAMP)
 	$(PY) -m benchmarks
 
 grade-example: $(STAMP)
-	rm -rf examples/graded
+	rm -rf examples/graded examples/graded-renderer
 	$(VENV)/bin/grader grade examples/submissions --out examples/graded
+	$(VENV)/bin/grader grade examples/renderer --out examples/graded-renderer
 
 release: $(STAMP)
 	$(VENV)/bin/grader release solutions notebooks
