@@ -1,4 +1,4 @@
-"""The example classes: examples/submissions by the real suite of notebook 01, examples/renderer by notebook 12."""
+"""The example classes: examples/submissions (notebook 01) and examples/renderer (notebook 12)."""
 
 import json
 from pathlib import Path
