@@ -164,3 +164,17 @@ def test_what_goes_wrong_in_a_used_notebook_is_named_by_that_notebook(suites, tm
     assert any(
         w.startswith("91_extra, cell 1 ended the notebook's process") for w in result.warnings
     )
+
+
+def test_gradescope_grades_the_notebook_with_the_others_uploaded_beside_it(suites, tmp_path):
+    import json
+
+    from grader.gradescope import run_autograder
+
+    root = tmp_path / "autograder"
+    _learner(root / "submission" / "my uploads")
+    (root / "results").mkdir()
+    assert run_autograder(root, notebook="92_built") == 0
+    data = json.loads((root / "results" / "results.json").read_text())
+    assert data["score"] == 2.0
+    assert "not handed in" not in data["output"]
