@@ -680,8 +680,15 @@ def _shade_chunk(
             # No distance terms: the factor min(1, 1/c) is the same for every
             # point, and 1 (nothing to do) for c <= 1, as by default.
             kd, ks = kd / c, ks / c
-        for channel in range(3):
-            out[channel] += kd[channel] * diffuse
-            out[channel] += ks[channel] * specular
+        if np.all(kd == kd[0]) and np.all(ks == ks[0]):
+            # A white light on a grey surface (as by default): the same light
+            # in every channel.
+            lit = kd[0] * diffuse
+            lit += ks[0] * specular
+            out += lit
+        else:
+            for channel in range(3):
+                out[channel] += kd[channel] * diffuse
+                out[channel] += ks[channel] * specular
     np.clip(out, 0.0, 1.0, out=out)
     return True

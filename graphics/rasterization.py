@@ -960,7 +960,7 @@ def fill_triangles(triangles: ArrayLike, width: int, height: int) -> tuple[np.nd
     tri = check_array(triangles, "triangles", ("T", 3, 2))
     w, h = _check_size(width, height)
     pixel, which, bary = fill_triangles_rows(tri[..., 0].T.copy(), tri[..., 1].T.copy(), w, h)
-    py, px = np.divmod(pixel.astype(np.int64), w)
+    py, px = np.divmod(pixel, w)
     return np.stack([px, py], axis=1), which.astype(np.int64), np.ascontiguousarray(bary.T)
 
 
@@ -999,11 +999,13 @@ def fill_triangles_rows(
 
     Returns
     -------
-    pixel : numpy.ndarray of int32, shape (K,)
-        Each fragment's pixel as the linear index ``y * width + x`` (int64
-        for an image of more than ``2**31 - 1`` pixels).
+    pixel : numpy.ndarray of int64, shape (K,)
+        Each fragment's pixel as the linear index ``y * width + x``.
     triangle : numpy.ndarray of int32, shape (K,)
-        Which triangle it belongs to (int64 beyond ``2**31 - 1`` triangles).
+        Which triangle it belongs to (int64 beyond ``2**31 - 1`` triangles:
+        int32 halves the memory of one of the pipeline's largest arrays, and
+        gathers by it are as fast; a scatter to int32 indices is not, so the
+        pixels stay int64).
     bary : numpy.ndarray, shape (3, K) or (C, K)
         Its barycentric weights, as rows; or, with ``values``, the values
         interpolated there.
@@ -1014,7 +1016,7 @@ def fill_triangles_rows(
     >>> y = np.array([[0.0], [0.0], [4.0]])
     >>> pixel, triangle, bary = fill_triangles_rows(x, y, 5, 5)
     >>> pixel[:5], triangle[:5]
-    (array([0, 1, 2, 3, 5], dtype=int32), array([0, 0, 0, 0, 0], dtype=int32))
+    (array([0, 1, 2, 3, 5]), array([0, 0, 0, 0, 0], dtype=int32))
     >>> bary[:, 1]
     array([0.75, 0.25, 0.  ])
 
@@ -1042,9 +1044,7 @@ def fill_triangles_rows(
         found[2] = tri if every else live[tri]
         spans.append(found)
     counts = [int(found[1].sum()) for found in spans]
-    # A fragment's pixel and triangle as int32 when they fit: half the memory,
-    # and the arrays over every fragment are the largest of the pipeline.
-    pixel = np.empty(sum(counts), dtype=_index_type(width * height))
+    pixel = np.empty(sum(counts), dtype=np.int64)
     which = np.empty(sum(counts), dtype=_index_type(triangle_count))
     interpolated = np.empty((2 if values is None else len(values), sum(counts)))
     at = 0
