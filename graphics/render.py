@@ -682,6 +682,8 @@ def _shade(
     a chunk at a time. A texture tints the ambient, diffuse and emitted
     light; the specular highlight, lit apart, is added on top.
     """
+    if not len(pixel):
+        return _background(width, height, background)
     if scene.texture is None:
         materials = [material]
     else:
@@ -697,18 +699,14 @@ def _shade(
         for m in materials:
             at_vertices = shade_rows(scene.world.T, scene.normals.T, scene.eye, scene.lights, m)
             per_corner.append(_per_corner(at_vertices.T, triangles))
-    elif len(pixel):
+    else:
         at_triangles = _flat_colours(scene, triangles, triangle, materials)
     if scene.uv is not None:
         per_corner.append(_uv_per_corner(scene, triangles))
     planes = _screen_planes(np.concatenate(per_corner), triangles) if per_corner else None
-    del per_corner
+    del per_corner  # the image is made after, with less memory held
 
-    # (np.zeros gets memory the system has zeroed already, so the usual black
-    # background costs no pass over the image.)
-    image = np.zeros((height * width, 3))
-    if background.any():
-        image[:] = background
+    image = _background(width, height, background)
     for start in range(0, len(pixel), _CHUNK):
         chunk = pixel[start : start + _CHUNK]
         tri = triangle[start : start + _CHUNK]
@@ -741,6 +739,16 @@ def _shade(
         # one of columns.
         for channel in range(3):
             image[:, channel][chunk] = colour[channel]
+    return image
+
+
+def _background(width: int, height: int, background: np.ndarray) -> np.ndarray:
+    """An image (H W, 3) of the background colour."""
+    # np.zeros gets memory the system has zeroed already, so the usual black
+    # background costs no pass over the image.
+    image = np.zeros((height * width, 3))
+    if background.any():
+        image[:] = background
     return image
 
 
