@@ -342,13 +342,17 @@ def check_faces(faces: ArrayLike, count: int, what: str = "vertices") -> np.ndar
         ...
     ValueError: faces must hold integer vertex indices; got 1.5 in face 0
     """
-    f = check_array(faces, "faces", ("F", 3))
-    if not np.array_equal(f, np.round(f)):
-        bad = np.argwhere(f != np.round(f))[0]
-        raise ValueError(
-            f"faces must hold integer vertex indices; got {f[tuple(bad)]} in face {int(bad[0])}"
-        )
-    f = f.astype(np.int64)
+    if isinstance(faces, np.ndarray) and faces.shape[1:] == (3,) and _fits_int64(faces):
+        # An integer array already (the usual mesh): whole numbers, no round trip through float.
+        f = faces.astype(np.int64)
+    else:
+        f = check_array(faces, "faces", ("F", 3))
+        if not np.array_equal(f, np.round(f)):
+            bad = np.argwhere(f != np.round(f))[0]
+            raise ValueError(
+                f"faces must hold integer vertex indices; got {f[tuple(bad)]} in face {int(bad[0])}"
+            )
+        f = f.astype(np.int64)
     out_of_range = (f < 0) | (f >= count)
     if np.any(out_of_range):
         face = int(np.argwhere(out_of_range)[0][0])
@@ -356,6 +360,11 @@ def check_faces(faces: ArrayLike, count: int, what: str = "vertices") -> np.ndar
             f"faces must index {what} in [0, {count - 1}]; got {f[face].tolist()} in face {face}"
         )
     return f
+
+
+def _fits_int64(x: np.ndarray) -> bool:
+    """Whether ``x`` is 2-D, of an integer type whose values all fit int64 (not uint64)."""
+    return x.ndim == 2 and (x.dtype.kind == "i" or (x.dtype.kind == "u" and x.dtype.itemsize < 8))
 
 
 # --------------------------------------------------------------------------
