@@ -480,7 +480,9 @@ def test_light_rows_still_rejects_a_point_on_a_light_and_a_zero_normal():
         light_rows(points, np.zeros((3, 2)), eye, [Light([5.0, 5.0, 5.0])], Material())
 
 
-@pytest.mark.parametrize("shininess", [0.0, 1.0, 7.5, 32.0, 100.0])
+# Whole exponents are powers by squaring: one bit (1, 2, 32), odd (3) and even (6, 24, 100)
+# ones of several bits; 7.5 is pow.
+@pytest.mark.parametrize("shininess", [0.0, 1.0, 2.0, 3.0, 6.0, 7.5, 24.0, 32.0, 100.0])
 def test_lambert_and_highlight_is_the_phong_factors(shininess):
     rng = np.random.default_rng(1)
     n, l, v = (rng.normal(size=(3, 200)) for _ in range(3))  # noqa: E741

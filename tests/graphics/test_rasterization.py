@@ -754,6 +754,19 @@ def test_fill_triangles_rows_steps_values_along_the_spans_as_the_weights_mix_the
     np.testing.assert_allclose(stepped, mixed, atol=1e-12)
 
 
+def test_fill_triangles_rows_triangles_are_int32_and_fill_triangles_stays_int64():
+    # The fragments' triangle index is one of the pipeline's largest arrays:
+    # int32 halves it. The public fill_triangles keeps int64 throughout.
+    corners = np.random.default_rng(3).uniform(-5, 45, size=(20, 3, 2))
+    pixel, triangle, _ = fill_triangles_rows(
+        corners[..., 0].T.copy(), corners[..., 1].T.copy(), 40, 30
+    )
+    assert pixel.dtype == np.int64 and triangle.dtype == np.int32 and len(pixel) > 100
+    pixels, triangle_too, _ = fill_triangles(corners, 40, 30)
+    assert pixels.dtype == np.int64 and triangle_too.dtype == np.int64
+    np.testing.assert_array_equal(triangle_too, triangle)
+
+
 def test_fill_triangles_rows_values_of_an_affine_function_are_the_function_at_the_pixels():
     # Window depth is affine on the screen: stepped along a span it is exact
     # up to rounding at every pixel centre.
