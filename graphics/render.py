@@ -735,8 +735,8 @@ def _shade(
             texel = sample_bilinear(scene.texture, (over_w[-3:-1] * w).T)
             colour = texel.T * lit[0] + lit[1]
             np.clip(colour, 0.0, 1.0, out=colour)
-        # One channel at a time: a scatter of contiguous rows is faster than
-        # one of columns.
+        # One channel at a time, through the view of that channel: a scatter
+        # by one index array is several times faster than one by two.
         for channel in range(3):
             image[:, channel][chunk] = colour[channel]
     return image
