@@ -105,6 +105,7 @@ def run(table) -> None:
         seconds = row.ours
         print(
             f"    ours {seconds * 1e3:.1f} ms = {seconds / len(faces) * 1e6:.2f} us/triangle, "
-            f"{seconds / covered * 1e9:.0f} ns/shaded pixel",
+            f"{seconds / covered * 1e9:.0f} ns/shaded pixel; load average "
+            f"{os.getloadavg()[0]:.1f} after the row (the note's is before it)",
             flush=True,
         )
