@@ -123,6 +123,8 @@ class CGroup:
     versions: dict[str, int] = field(default_factory=dict)
     missing: dict[str, str] = field(default_factory=dict)
     held: list[str] = field(default_factory=list)
+    # The open CPU-time file: read again from its start at every request (no open per read).
+    _cpu_fd: int | None = field(default=None, repr=False)
 
     @classmethod
     def create(cls, *, memory: int, pids: int, cpus: float = 1.0) -> CGroup:
@@ -131,12 +133,13 @@ class CGroup:
         name = f"grader-{os.getpid()}-{next(_counter)}"
         own = _own_paths()
         v2 = _v2_parent()
+        mounts = _mounts()
         made: dict[Path, Path] = {}
         for controller in CONTROLLERS:
             candidates: list[tuple[Path, int]] = []
             if v2 is not None and controller in v2[1]:
                 candidates.append((v2[0], 2))
-            for hierarchy in _mounts():
+            for hierarchy in mounts:
                 if hierarchy.version == 1 and controller in hierarchy.controllers:
                     candidates.append((_inside(hierarchy, own.get(controller, "/")), 1))
             if not candidates:
@@ -205,13 +208,18 @@ class CGroup:
         d = self.dirs.get("cpuacct")
         if d is None:
             return None
-        if self.versions["cpuacct"] == 2:
-            for line in _read(d / "cpu.stat").splitlines():
+        v2 = self.versions["cpuacct"] == 2
+        if self._cpu_fd is None:
+            self._cpu_fd = os.open(d / ("cpu.stat" if v2 else "cpuacct.usage"), os.O_RDONLY)
+        # A cgroup file read from offset 0 is generated afresh.
+        text = os.pread(self._cpu_fd, 4096, 0).decode()
+        if v2:
+            for line in text.splitlines():
                 key, _, value = line.partition(" ")
                 if key == "usage_usec":
                     return int(value) / 1e6
             return None
-        return int(_read(d / "cpuacct.usage")) / 1e9
+        return int(text) / 1e9
 
     def out_of_memory(self) -> bool:
         """Whether the kernel killed a process of the group for its memory limit."""
@@ -253,6 +261,9 @@ class CGroup:
 
     def remove(self, wait: float = 2.0) -> None:
         """Kill what is left and remove the groups (an emptied group goes at once)."""
+        if self._cpu_fd is not None:
+            os.close(self._cpu_fd)
+            self._cpu_fd = None
         deadline = time.monotonic() + wait
         for d in sorted(set(self.dirs.values())):
             while True:

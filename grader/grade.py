@@ -392,7 +392,7 @@ def _grade(job: Job, settings: Settings, deadline: float) -> tuple[str | None, _
         if suite is None:
             run = SuiteRun(error=missing, sandbox=submission.sandbox)
         else:
-            run = run_cases(suite, submission, public_only=settings.public_only)
+            run = run_cases(suite, submission, public_only=settings.public_only, keep=True)
     finally:
         submission.close()
     empty = ("the notebook has no code cells to grade",) if not loaded.cells else ()
@@ -444,7 +444,7 @@ def _dead(job: Job, why: str, settings: Settings) -> _Graded:
             suite = suite_for(job.notebook, settings.suites_dir)
         except KeyError:
             return _Graded(SuiteRun(sandbox=DeadSubmission.sandbox), error=why)
-    run = run_cases(suite, DeadSubmission(why), public_only=settings.public_only)
+    run = run_cases(suite, DeadSubmission(why), public_only=settings.public_only, keep=True)
     return _Graded(run, error=why)
 
 
@@ -687,9 +687,14 @@ class Reports:
             self.left[job.submission] += 1
         self.done: dict[int, SubmissionResult] = {}
         self.names = {job.submission: job.report or safe_name(job.submission) for job in jobs}
+        from grader.report import csv as csv_report
+
+        # grades.csv is rewritten after every result; earlier rows are not worked out again.
+        self.gradebook = csv_report.Gradebook(ids)
 
     def add(self, index: int, result: SubmissionResult) -> None:
         self.done[index] = result
+        self.gradebook.add(index, result)
         self.write_csv()
         learner = self.jobs[index].submission
         self.left[learner] -= 1
@@ -711,10 +716,7 @@ class Reports:
         ]
 
     def write_csv(self) -> None:
-        from grader.report import csv as csv_report
-
-        rows = self.finished() + self.missing()
-        _replace_file(self.out / "grades.csv", csv_report.text(rows, ids=self.ids))
+        _replace_file(self.out / "grades.csv", self.gradebook.text(self.missing()))
 
     def write_lms(self) -> None:
         """``lms.csv``: one row per learner (their id where a roster gives it) and their total."""

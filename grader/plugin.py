@@ -9,15 +9,20 @@ in-process against one submission and gives its :class:`SuiteRun`, and
 
 from __future__ import annotations
 
+import ast
 import atexit
 import contextlib
+import copy
 import functools
+import hashlib
+import inspect
 import io
 import os
 import re
 import shutil
 import sys
 import tempfile
+import threading
 from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
@@ -25,6 +30,7 @@ from typing import Any
 
 import pytest
 
+from grader import hidden
 from grader.errors import SubmissionError
 from grader.report import answers
 from grader.results import CaseResult, QuestionResult, SubmissionResult
@@ -151,6 +157,21 @@ class GraderPlugin:
         public_only: bool = False,
         questions: Iterable[str] | None = None,
     ) -> None:
+        # Every item the suite has, in its order, and why it failed to load (collection).
+        self.collected: list[pytest.Item] = []
+        self.load_errors: list[str] = []
+        # Each item's question mark and whether it is public (marks do not change).
+        self._marks: dict[str, tuple[pytest.Mark | None, bool]] = {}
+        self.begin(submission, public_only=public_only, questions=questions)
+
+    def begin(
+        self,
+        submission: Submission | None,
+        *,
+        public_only: bool = False,
+        questions: Iterable[str] | None = None,
+    ) -> None:
+        """Forget the last run: the next cases are ``submission``'s (see :class:`KeptSuite`)."""
         # Not ``self.submission``: that name is the fixture's.
         self.recorder = Recorder(submission)
         self.public_only = public_only
@@ -159,11 +180,29 @@ class GraderPlugin:
         self.outcomes: dict[str, Outcome] = {}
         self.skipped: set[str] = set()
         self.points: dict[str, float] = {}
-        self.errors: list[str] = []
+        self.errors: list[str] = list(self.load_errors)
         self.warnings: list[str] = []
         self.interrupted = False
         # How many of the submission's warnings came before the first hidden case.
         self.hidden_from: int | None = None
+
+    def _marked(self, item: pytest.Item) -> tuple[pytest.Mark | None, bool]:
+        marks = self._marks.get(item.nodeid)
+        if marks is None:
+            marks = (
+                item.get_closest_marker(QUESTION_MARK),
+                item.get_closest_marker(PUBLIC_MARK) is not None,
+            )
+            self._marks[item.nodeid] = marks
+        return marks
+
+    def question_mark(self, item: pytest.Item) -> pytest.Mark | None:
+        """The item's ``grader_question`` mark (None: it has none)."""
+        return self._marked(item)[0]
+
+    def is_public(self, item: pytest.Item) -> bool:
+        """Whether the item is a :func:`public` case."""
+        return self._marked(item)[1]
 
     def pytest_keyboard_interrupt(self, excinfo: pytest.ExceptionInfo[BaseException]) -> None:
         # pytest reports collection errors as Session.Interrupted, a KeyboardInterrupt.
@@ -180,14 +219,26 @@ class GraderPlugin:
         if report.failed:
             lines = [line for line in report.longreprtext.splitlines() if line.strip()]
             why = lines[-1].lstrip("E ").strip() if lines else "unknown error"
-            self.errors.append(f"the question suite failed to load: {why}")
+            self.load_errors.append(f"the question suite failed to load: {why}")
+            self.errors.append(self.load_errors[-1])
 
     def pytest_collection_modifyitems(
         self, config: pytest.Config, items: list[pytest.Item]
     ) -> None:
+        self.collected = list(items)
+        order, drop = self.select(items)
+        if drop:
+            config.hook.pytest_deselected(items=drop)
+        items[:] = order
+
+    def select(self, items: list[pytest.Item]) -> tuple[list[pytest.Item], list[pytest.Item]]:
+        """The items this run grades, in the order they run, and those it leaves out.
+
+        Sets :attr:`items` (the graded ones in the suite's order) and :attr:`points`.
+        """
         keep, drop = [], []
         for item in items:
-            mark = item.get_closest_marker(QUESTION_MARK)
+            mark = self.question_mark(item)
             if mark is None:
                 self.warnings.append(f"suite test {item.name} has no @question; not graded")
                 drop.append(item)
@@ -198,20 +249,19 @@ class GraderPlugin:
                     f"question {name} is given {self.points[name]} and {points} points"
                 )
             wanted = self.questions is None or name in self.questions
-            if not wanted or (self.public_only and item.get_closest_marker(PUBLIC_MARK) is None):
+            if not wanted or (self.public_only and not self.is_public(item)):
                 drop.append(item)
             else:
                 keep.append(item)
-        if drop:
-            config.hook.pytest_deselected(items=drop)
         # Every public case runs before any hidden one: what a learner's code prints or
         # raises in a public case (shown in full everywhere) was then produced before it
         # saw any hidden input. The results keep the suite's order (self.items).
         self.items = list(keep)
-        items[:] = sorted(keep, key=lambda item: item.get_closest_marker(PUBLIC_MARK) is None)
+        order = sorted(keep, key=lambda item: not self.is_public(item))
+        return order, drop
 
     def pytest_runtest_setup(self, item: pytest.Item) -> None:
-        if self.hidden_from is None and item.get_closest_marker(PUBLIC_MARK) is None:
+        if self.hidden_from is None and not self.is_public(item):
             self.hidden_from = len(self.recorder.submission.warnings)
 
     @pytest.fixture
@@ -223,27 +273,41 @@ class GraderPlugin:
     @pytest.hookimpl(wrapper=True)
     def pytest_runtest_makereport(self, item: pytest.Item, call: pytest.CallInfo[None]) -> Any:
         report = yield
-        if call.when == "teardown" or item.nodeid in self.outcomes or item.nodeid in self.skipped:
-            return report
-        calls = self.recorder.calls
-        if report.skipped:
-            self.skipped.add(item.nodeid)
-        elif report.failed:
+        if call.when != "teardown":
             exc = call.excinfo.value if call.excinfo is not None else None
+            outcome = "skipped" if report.skipped else "failed" if report.failed else "passed"
+            self.record(item, call.when, outcome, exc, lambda: report.longreprtext)
+        return report
+
+    def record(
+        self,
+        item: pytest.Item,
+        when: str,
+        outcome: str,
+        exc: BaseException | None,
+        longrepr: Any = lambda: "",
+    ) -> None:
+        """Note what one phase (``"setup"`` or ``"call"``) of a case came to.
+
+        ``outcome`` is ``"passed"``, ``"failed"`` or ``"skipped"``; ``exc`` what the
+        phase raised (None: nothing), ``longrepr`` gives pytest's text of a failure
+        that raised nothing. The first phase that fails or skips decides the case.
+        """
+        if item.nodeid in self.outcomes or item.nodeid in self.skipped:
+            return
+        calls = self.recorder.calls
+        if outcome == "skipped":
+            self.skipped.add(item.nodeid)
+        elif outcome == "failed":
             if exc is None:
-                message, expected, got, pictures = (
-                    _first_line(report.longreprtext),
-                    None,
-                    None,
-                    None,
-                )
+                message, expected, got, pictures = _first_line(longrepr()), None, None, None
             else:
                 message, expected, got, pictures = describe_failure(exc)
             printed = "\n".join(c.output for c in calls if c.output)
             self.outcomes[item.nodeid] = Outcome(
                 False, message, _inputs(calls), expected, got, pictures, printed or None
             )
-        elif call.when == "call":
+        elif when == "call":
             value = calls[-1].value if calls and calls[-1].returned else None
             pictures = None
             if self.public_only and answers.is_image(value) and min(value.shape[:2]) >= 8:
@@ -252,7 +316,6 @@ class GraderPlugin:
             self.outcomes[item.nodeid] = Outcome(
                 True, input=_inputs(calls), got=got, images=pictures
             )
-        return report
 
     def questions_result(self) -> list[QuestionResult]:
         """Each question's cases, scored: ``points / cases`` for each case that passed."""
@@ -260,7 +323,7 @@ class GraderPlugin:
         for item in self.items:
             outcome = self.outcomes.get(item.nodeid)
             if outcome is not None:
-                name = item.get_closest_marker(QUESTION_MARK).kwargs["name"]
+                name = self.question_mark(item).kwargs["name"]
                 cases.setdefault(name, []).append((item, outcome))
         results = []
         for name, scored in cases.items():
@@ -277,7 +340,7 @@ class GraderPlugin:
                             points=share if outcome.passed else 0.0,
                             max_points=share,
                             message=outcome.message,
-                            public=item.get_closest_marker(PUBLIC_MARK) is not None,
+                            public=self.is_public(item),
                             input=outcome.input,
                             expected=outcome.expected,
                             got=outcome.got,
@@ -359,12 +422,241 @@ def _forget_module(path: Path) -> None:
             del sys.modules[name]
 
 
+def _args(suite: Suite, *, kept: bool = False) -> list[str]:
+    """pytest's command line for one suite (our own empty config, no plugins of the host).
+
+    ``kept``: for a :class:`KeptSuite`, whose capture, terminal and log capture would
+    outlive a run (:func:`run_cases` redirects the output of every run itself).
+    """
+    output = (
+        ["--capture=no", "-p", "no:terminal", "-p", "no:logging"]
+        if kept
+        else ["-q", "--tb=no", "--capture=sys"]
+    )
+    return [
+        str(suite.path),
+        "-c",
+        ini_file(),
+        "--rootdir",
+        str(suite.path.parent),
+        "--disable-plugin-autoload",
+        *(arg for name in _UNUSED_PLUGINS for arg in ("-p", f"no:{name}")),
+        *output,
+        "--import-mode=importlib",
+        "-o",
+        "python_files=q*.py",
+        "-W",
+        "ignore::pytest.PytestAssertRewriteWarning",
+    ]
+
+
+class KeptSuite:
+    """One suite configured and collected once in this process, its cases run per submission.
+
+    What does not depend on the submission (pytest's configuration, its plugins,
+    the imported suite with the hidden inputs it drew from the secret, the
+    collected cases) is made once; each :meth:`run` gives the cases a fresh
+    ``submission`` fixture (and so a fresh child), fresh copies of their
+    parameters, and fresh fixtures of every scope (the last case of a run tears
+    them all down). A suite whose file or secret changed is collected afresh
+    (see :func:`run_cases`). A suite that fails to load is never kept: the
+    plain path (:func:`run_cases` with ``keep=False``) words its error.
+    """
+
+    def __init__(self, suite: Suite) -> None:
+        args = _args(suite, kept=True)
+        self.plugin = GraderPlugin(None)
+        self.config: pytest.Config | None = None
+        _forget_module(suite.path)
+        log = io.StringIO()
+        with contextlib.redirect_stdout(log), contextlib.redirect_stderr(log):
+            # pytest has no public way to keep a configured session; pytester uses this too.
+            from _pytest.config import _prepareconfig
+
+            self.config = _prepareconfig(args, plugins=[self.plugin])
+            try:
+                self.config._do_configure()
+                self.session = pytest.Session.from_config(self.config)
+                self.config.hook.pytest_sessionstart(session=self.session)
+                self.session.perform_collect()
+            except BaseException:
+                self.close()
+                raise
+        # The suite is imported: its assert-rewriting import hook has nothing left to do here.
+        hook = getattr(getattr(self.config, "_assertstate", None), "hook", None)
+        if hook is not None and hook in sys.meta_path:
+            sys.meta_path.remove(hook)
+        self.loaded = not (self.plugin.load_errors or self.session.testsfailed)
+        self.items = list(self.plugin.collected)
+        # Cases that need nothing of pytest's run-test protocol are run directly.
+        self.direct = self.loaded and _plain_suite(suite, self.items, self.plugin)
+        # Each run gets its own copy of every case's parameters, as a fresh import gave it.
+        self._params = [
+            copy.deepcopy(item.callspec.params) if hasattr(item, "callspec") else None
+            for item in self.items
+        ]
+
+    def run(
+        self,
+        submission: Submission,
+        *,
+        public_only: bool = False,
+        questions: Iterable[str] | None = None,
+    ) -> GraderPlugin:
+        """Run the suite's cases against ``submission``; the plugin holds the outcomes.
+
+        An exception from pytest's machinery leaves the session in an unknown
+        state: the caller closes it (see :func:`run_cases`).
+        """
+        assert self.config is not None
+        plugin = self.plugin
+        plugin.begin(submission, public_only=public_only, questions=questions)
+        order, _ = plugin.select(self.items)
+        for item, params in zip(self.items, self._params, strict=True):
+            if params is not None:
+                item.callspec.params.update(copy.deepcopy(params))
+        if self.direct:
+            # The filters pytest would set around each case (no case has marks of its own);
+            # what they record is dropped, as pytest's terminal (not loaded here) would show it.
+            with self.config._catch_configured_warnings(record=True):
+                for item in order:
+                    self._run_direct(item)
+            return plugin
+        protocol = self.config.hook.pytest_runtest_protocol
+        for index, item in enumerate(order):
+            following = order[index + 1] if index + 1 < len(order) else None
+            protocol(item=item, nextitem=following)
+        return plugin
+
+    def _run_direct(self, item: pytest.Function) -> None:
+        """One case as pytest's protocol runs it, for a case :func:`_plain_suite` admits."""
+        plugin = self.plugin
+        plugin.pytest_runtest_setup(item)
+        mark = plugin.question_mark(item)
+        plugin.recorder.begin(mark.kwargs["name"] if mark else None, item.name)
+        params = item.callspec.params if hasattr(item, "callspec") else {}
+        arguments = {
+            name: plugin.recorder.functions if name == "submission" else params[name]
+            for name in item._fixtureinfo.argnames
+        }
+        exc: BaseException | None = None
+        try:
+            item.obj(**arguments)
+        except (KeyboardInterrupt, pytest.exit.Exception):
+            raise
+        except BaseException as raised:  # noqa: BLE001  pytest's runner takes them all too
+            exc = raised
+        if exc is None:
+            outcome = "passed"
+        elif isinstance(exc, pytest.skip.Exception | pytest.xfail.Exception):
+            outcome = "skipped"  # pytest reports an imperative xfail as skipped too
+        else:
+            outcome = "failed"
+        plugin.record(item, "call", outcome, exc)
+
+    def close(self) -> None:
+        """End the session and unconfigure pytest; idempotent."""
+        config, self.config = self.config, None
+        if config is None:
+            return
+        log = io.StringIO()
+        with contextlib.redirect_stdout(log), contextlib.redirect_stderr(log):
+            session = getattr(self, "session", None)
+            try:
+                if session is not None:
+                    config.hook.pytest_sessionfinish(session=session, exitstatus=0)
+            finally:
+                config._ensure_unconfigure()
+
+
+_PLAIN_MARKS = frozenset({QUESTION_MARK, PUBLIC_MARK, "parametrize"})
+
+
+def _plain_suite(suite: Suite, items: list[pytest.Item], plugin: GraderPlugin) -> bool:
+    """Whether every case is a plain function of ``submission`` and its parameters.
+
+    Such a case needs nothing of pytest's run-test protocol but the call itself:
+    no other fixture (autouse, xunit setup, a suite's own ``submission``), no
+    skip, xfail, usefixtures or filterwarnings mark, no async function, and no
+    bare ``assert`` in the suite (pytest words those while a case runs).
+    """
+    try:
+        tree = ast.parse(suite.path.read_bytes())
+    except (OSError, SyntaxError, ValueError):
+        return False
+    if any(isinstance(node, ast.Assert) for node in ast.walk(tree)):
+        return False
+    for item in items:
+        if type(item) is not pytest.Function or inspect.iscoroutinefunction(item.obj):
+            return False
+        params = set(item.callspec.params) if hasattr(item, "callspec") else set()
+        info = item._fixtureinfo
+        if not set(info.names_closure) <= {"submission", "request", *params}:
+            return False
+        if not set(info.argnames) <= {"submission", *params}:
+            return False
+        if "submission" in info.names_closure:
+            definitions = info.name2fixturedefs.get("submission", ())
+            if not definitions or getattr(definitions[-1].func, "__self__", None) is not plugin:
+                return False
+        if any(mark.name not in _PLAIN_MARKS for mark in item.iter_markers()):
+            return False
+    return True
+
+
+# Suites kept in this process, by file, its version and the secret that drew its hidden cases.
+_KEPT: dict[tuple[str, int, int, str], KeptSuite] = {}
+_KEPT_MAX = 16
+_KEPT_LOCK = threading.Lock()
+
+
+def _kept_key(suite: Suite) -> tuple[str, int, int, str] | None:
+    """What a kept suite depends on; None when it cannot be told (then nothing is kept)."""
+    try:
+        stat = suite.path.stat()
+        secret = hidden.secret()
+    except (OSError, ValueError):
+        return None
+    digest = hashlib.sha256((secret or "").encode()).hexdigest()
+    return (str(suite.path.resolve()), stat.st_mtime_ns, stat.st_size, digest)
+
+
+def _kept(suite: Suite) -> tuple[tuple[str, int, int, str], KeptSuite] | None:
+    """The kept suite for ``suite`` (collected now if need be), or None: use the plain path."""
+    key = _kept_key(suite)
+    if key is None:
+        return None
+    kept = _KEPT.pop(key, None)
+    if kept is None:
+        for old in [k for k in _KEPT if k[0] == key[0]]:
+            _KEPT.pop(old).close()  # the file or the secret changed
+        try:
+            kept = KeptSuite(suite)
+        except Exception:  # noqa: BLE001  the plain path runs it and words what went wrong
+            return None
+        if not kept.loaded:
+            kept.close()
+            return None
+    while len(_KEPT) >= _KEPT_MAX:
+        _KEPT.pop(next(iter(_KEPT))).close()
+    _KEPT[key] = kept  # the most recently used last
+    return key, kept
+
+
+def forget_kept() -> None:
+    """Close every suite kept in this process (the next run collects afresh)."""
+    with _KEPT_LOCK:
+        while _KEPT:
+            _KEPT.popitem()[1].close()
+
+
 def run_cases(
     suite: Suite,
     submission: Submission,
     *,
     public_only: bool = False,
     questions: Iterable[str] | None = None,
+    keep: bool = False,
 ) -> SuiteRun:
     """Run ``suite`` in this process against ``submission``.
 
@@ -378,36 +670,44 @@ def run_cases(
         Run only the cases marked :func:`public` (what ``check()`` shows).
     questions : iterable of str, optional
         Run only these questions.
+    keep : bool
+        Keep the configured and collected suite in this process for the next
+        submission (:class:`KeptSuite`; what a grading worker does); the
+        results are the same either way.
 
     Returns
     -------
     SuiteRun
         ``error`` is set when the suite itself could not run.
     """
-    plugin = GraderPlugin(submission, public_only=public_only, questions=questions)
-    _forget_module(suite.path)
-    args = [
-        str(suite.path),
-        "-c",
-        ini_file(),
-        "--rootdir",
-        str(suite.path.parent),
-        "--disable-plugin-autoload",
-        *(arg for name in _UNUSED_PLUGINS for arg in ("-p", f"no:{name}")),
-        "-q",
-        "--tb=no",
-        "--capture=sys",
-        "--import-mode=importlib",
-        "-o",
-        "python_files=q*.py",
-        "-W",
-        "ignore::pytest.PytestAssertRewriteWarning",
-    ]
     log = io.StringIO()
-    with contextlib.redirect_stdout(log), contextlib.redirect_stderr(log):
-        code = pytest.main(args, plugins=[plugin])
-    if plugin.interrupted:
-        raise KeyboardInterrupt
+    plugin: GraderPlugin | None = None
+    code: int | pytest.ExitCode = pytest.ExitCode.OK
+    if keep and _KEPT_LOCK.acquire(blocking=False):
+        try:
+            found = _kept(suite)
+            if found is not None:
+                key, kept = found
+                try:
+                    with contextlib.redirect_stdout(log), contextlib.redirect_stderr(log):
+                        plugin = kept.run(submission, public_only=public_only, questions=questions)
+                except BaseException as exc:
+                    _KEPT.pop(key, None)
+                    kept.close()
+                    if not isinstance(exc, Exception):
+                        raise
+                    plugin = kept.plugin
+                    code = pytest.ExitCode.INTERNAL_ERROR
+                    log.write(f"{type(exc).__name__}: {exc}")
+        finally:
+            _KEPT_LOCK.release()
+    if plugin is None:
+        plugin = GraderPlugin(submission, public_only=public_only, questions=questions)
+        _forget_module(suite.path)
+        with contextlib.redirect_stdout(log), contextlib.redirect_stderr(log):
+            code = pytest.main(_args(suite), plugins=[plugin])
+        if plugin.interrupted:
+            raise KeyboardInterrupt
     learner = list(submission.warnings)
     if plugin.hidden_from is not None:
         learner[plugin.hidden_from :] = map(_after_hidden, learner[plugin.hidden_from :])
