@@ -25,9 +25,12 @@ pytestmark = pytest.mark.slow
 ROOT = Path(__file__).resolve().parents[2]
 PRESSES = 7
 # (notebook, slider label, which of the sliders with that label): the slowest sliders of
-# issue 13 and one of each kind of figure.
+# issue 13, one of each kind of figure, and demos drawn on a graphics.demos.DemoFigure
+# (03, 04, 07, 11).
 SLIDERS = [
     ("02_transformations_3d.ipynb", "about x (°)", 0),
+    ("03_camera_and_projection.ipynb", "eye x", 0),
+    ("04_picking.ipynb", "pixel x", 0),
     ("07_illumination.ipynb", "ambient ka", 0),
     ("10_visible_surfaces.ipynb", "eye elevation (°)", 0),
     ("11_rasterization.ipynb", "start x", 0),  # show_lines' (show_endpoint_order's is 1)
