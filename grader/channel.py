@@ -291,6 +291,11 @@ class ChildProcess:
                 pass
         if self.cgroup is not None:
             self.cgroup.kill()
+        try:
+            # Reaped first, so that the search by uid below does not find it dying.
+            self.proc.wait(timeout=10)
+        except subprocess.TimeoutExpired:
+            pass
         if self.method == "fallback" and self.uid is not None:
             # Without a pid namespace, a process that left the session is found by its uid.
             for _ in range(3):
@@ -303,10 +308,6 @@ class ChildProcess:
                     except (ProcessLookupError, PermissionError):
                         pass
                 time.sleep(0.01)
-        try:
-            self.proc.wait(timeout=10)
-        except subprocess.TimeoutExpired:
-            pass
         self._drop_cgroup(keep_events=True)
         for pipe in (self.proc.stdin, self.proc.stdout):
             try:
