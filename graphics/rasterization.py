@@ -995,7 +995,8 @@ def fill_triangles_rows(
     width, height : int
         The window size in pixels, at least 1.
     values : numpy.ndarray, shape (C, 3, T), optional
-        C values at each corner of each triangle, finite.
+        C values at each corner of each triangle, finite. With C = 0 only
+        the pixels and their triangles are found (``bary`` is then (0, K)).
 
     Returns
     -------
@@ -1114,7 +1115,7 @@ def _triangle_spans(
         np.vstack([sx[0], sy[0], slope_long, x[0], y[0], at_corner, dx, dy]), lines, axis=1
     )
     long_x, long_y, long_slope, corner_x, corner_y = per_line[:5]
-    at_corner, dx, dy = per_line[5:].reshape(3, count, -1)
+    at_corner, dx, dy = per_line[5:].reshape(3, count, per_line.shape[1])
     part_rows = [
         _interleave(first[0], first[1])
         - (np.cumsum(counts) - counts),  # its first line's y - index
@@ -1173,14 +1174,16 @@ def _span_pixels(
         if s0 == s1:
             continue
         p0, p1 = int(firsts[s0]), int(ends[s1 - 1])
-        span = np.repeat(np.arange(s0, s1), length[s0:s1])
-        labels[p0:p1] = label[span]
+        run = length[s0:s1]  # what each span's data is repeated by, one per pixel
+        labels[p0:p1] = np.repeat(label[s0:s1], run)
         along = np.arange(p0, p1)
-        pixel[p0:p1] = base[span] + along
-        k = (along - firsts[span]).astype(np.float64)  # pixels from the span's first
+        np.add(np.repeat(base[s0:s1], run), along, out=pixel[p0:p1])
+        if not len(values):
+            continue
+        k = (along - np.repeat(firsts[s0:s1], run)).astype(np.float64)  # from the span's first
         for out, start, change in zip(values[:, p0:p1], begin, step, strict=True):
-            np.multiply(k, change[span], out=out)
-            out += start[span]
+            np.multiply(k, np.repeat(change[s0:s1], run), out=out)
+            out += np.repeat(start[s0:s1], run)
 
 
 # Triangles rasterized per batch in fill_triangles_rows, and pixels expanded

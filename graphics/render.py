@@ -25,10 +25,14 @@ the order of the lecture:
    :func:`graphics.shading.backface_mask`.)
 5. **Rasterize** (:func:`graphics.rasterization.fill_triangles_rows`, the
    vectorized :func:`graphics.rasterization.fill_triangle`): every pixel
-   centre inside a triangle becomes a fragment, with its window depth found
-   at each span's first pixel and stepped along the span (depth is affine on
-   the screen).
-6. **Z-buffer**: per pixel the fragment of smallest depth wins.
+   centre inside a triangle becomes a fragment.
+6. **Z-buffer**: per pixel the fragment of smallest depth wins. Window depth
+   is affine on the screen, so a fragment's depth is its triangle's *depth
+   plane* (its depth at one corner and its gradient) at the pixel. It is
+   found only where it decides something: at pixels covered more than once,
+   and in triangles that reach past the far plane, whose fragments beyond it
+   (depth > 1) are discarded. (A closed mesh after culling covers most
+   pixels once.)
 7. **Shade** only the winning fragments (deferred shading), a few thousand
    at a time, with :func:`graphics.illumination.light_rows`
    (:func:`graphics.illumination.shade` on component rows, the arguments
@@ -283,6 +287,7 @@ class _Triangles:
     inverse_w: np.ndarray  # (3, T) 1 / w of the corners
     sources: np.ndarray  # see clip_near
     t: np.ndarray
+    depth: np.ndarray  # (5, T) the plane of window depth over the screen (see _planes)
 
 
 @dataclasses.dataclass
@@ -291,7 +296,6 @@ class _Fragments:
 
     pixel: np.ndarray  # (K,) linear index y * W + x
     triangle: np.ndarray  # (K,) index into the _Triangles
-    depth: np.ndarray  # (K,) window depth
 
 
 def _vertex_normals(world: np.ndarray, f: np.ndarray) -> np.ndarray:
@@ -342,18 +346,26 @@ def _visible(
     x, y = window[:, 0][corners], window[:, 1][corners]
     front = np.flatnonzero(twice_area(x[0], y[0], x[1], y[1], x[2], y[2]) < 0)  # counter-clockwise
     corners, parent, x, y = corners[:, front], parent[front], x[:, front], y[:, front]
-    triangles = _Triangles(corners, parent, x, y, 1.0 / safe_w[corners], sources, t)
+    # Window depth is affine on the screen: a triangle's depth plane gives it at any pixel.
+    z = window[:, 2][corners]
+    reach_far = z.max(axis=0, initial=0.0) > 1.0  # triangles reaching past the far plane
+    depth = _planes(z[None], x, y)
+    triangles = _Triangles(corners, parent, x, y, 1.0 / safe_w[corners], sources, t, depth)
 
-    # Window depth is affine on the screen: the rasterizer steps it along the spans.
-    pixel, tri, depth = fill_triangles_rows(x, y, width, height, values=window[:, 2][corners][None])
-    depth = depth[0]
-    keep = depth <= 1.0  # beyond the far plane
-    if not keep.all():
-        pixel, tri, depth = _select(np.flatnonzero(keep), pixel, tri, depth)
-    win_at = _nearest(pixel, depth, tri, parent, width * height)
+    # The pixels each triangle covers (no values interpolated: depth is found
+    # only where it decides something).
+    pixel, tri, _ = fill_triangles_rows(x, y, width, height, values=np.empty((0, *x.shape)))
+    if reach_far.any():  # the fragments beyond the far plane are discarded
+        suspect = np.flatnonzero(reach_far[tri])
+        beyond = _at_fragments(depth, pixel[suspect], tri[suspect], width)[0] > 1.0
+        if beyond.any():
+            keep = np.ones(len(pixel), dtype=bool)
+            keep[suspect[beyond]] = False
+            pixel, tri = _select(np.flatnonzero(keep), pixel, tri)
+    win_at = _nearest(pixel, tri, parent, depth, width, width * height)
     if win_at is not None:
-        pixel, tri, depth = _select(win_at, pixel, tri, depth)
-    return triangles, _Fragments(pixel, tri, depth)
+        pixel, tri = _select(win_at, pixel, tri)
+    return triangles, _Fragments(pixel, tri)
 
 
 def _select(which: np.ndarray, *arrays: np.ndarray) -> list[np.ndarray]:
@@ -362,7 +374,12 @@ def _select(which: np.ndarray, *arrays: np.ndarray) -> list[np.ndarray]:
 
 
 def _nearest(
-    pixel: np.ndarray, depth: np.ndarray, tri: np.ndarray, face: np.ndarray, size: int
+    pixel: np.ndarray,
+    tri: np.ndarray,
+    face: np.ndarray,
+    depth: np.ndarray,
+    width: int,
+    size: int,
 ) -> np.ndarray | None:
     """Indices of the fragments that pass the depth test, one per covered pixel.
 
@@ -371,7 +388,9 @@ def _nearest(
     The z-buffer as a sort: per pixel the smallest depth wins and, on a tie,
     the lower face index (``face[tri]``), which is what drawing the faces in
     order with ``GL_LESS`` keeps. Only pixels covered more than once need
-    sorting; on a closed mesh after culling that is a small fraction.
+    sorting, and their fragments' depths (from the triangles' ``depth``
+    planes, :func:`_planes`); on a closed mesh after culling that is a small
+    fraction.
     """
     # A closed mesh after culling covers each pixel once or not at all: a
     # mask of the pixels hit finds that with less memory than a count would.
@@ -383,7 +402,8 @@ def _nearest(
     contested = count[pixel] > 1
     alone = np.flatnonzero(~contested)
     rivals = np.flatnonzero(contested)
-    order = rivals[np.lexsort((face[tri[rivals]], depth[rivals], pixel[rivals]))]
+    at = _at_fragments(depth, pixel[rivals], tri[rivals], width)[0]
+    order = rivals[np.lexsort((face[tri[rivals]], at, pixel[rivals]))]
     first = np.ones(len(order), dtype=bool)
     first[1:] = pixel[order][1:] != pixel[order][:-1]
     return np.concatenate([alone, order[first]])
@@ -457,7 +477,7 @@ def face_buffer(
     face = np.full(h * w, -1, dtype=np.int64)
     depth = np.full(h * w, np.inf)
     face[frags.pixel] = drawn[triangles.face[frags.triangle]]
-    depth[frags.pixel] = frags.depth
+    depth[frags.pixel] = _at_fragments(triangles.depth, frags.pixel, frags.triangle, w)[0]
     return face.reshape(h, w), depth.reshape(h, w)
 
 
@@ -619,7 +639,6 @@ def render(
     # 2.-6. Clip, divide, cull, rasterize and depth-test: the visible fragments.
     triangles, frags = _visible(world, f, view, projection, w, h)
     pixel, triangle = frags.pixel, frags.triangle
-    del frags  # the depths are done with: less memory held while shading
 
     # 7. Shade the visible fragments only, over the background.
     mirrored = bool(np.linalg.det(model[:3, :3]) < 0)
@@ -832,7 +851,18 @@ def _screen_planes(values: np.ndarray, triangles: _Triangles) -> np.ndarray:
     q = np.empty((count, 3, triangle_count))  # value / w at the corners, then 1 / w
     np.multiply(values, triangles.inverse_w, out=q[:-1])
     q[-1] = triangles.inverse_w
-    x, y = triangles.x, triangles.y
+    return _planes(q, triangles.x, triangles.y)
+
+
+def _planes(q: np.ndarray, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """The planes over the screen of values affine on it, given at the corners (C, 3, T).
+
+    ``x`` and ``y`` (3, T) are the corners' window coordinates. Returned as
+    rows (3 C + 2, T): the C values at corner 0, their d/dx, their d/dy, and
+    the window x and y of corner 0 (what :func:`_at_fragments` takes).
+    ``q`` is used up (overwritten).
+    """
+    count, triangle_count = q.shape[0], q.shape[2]
     inverse = 1.0 / twice_area(x[0], y[0], x[1], y[1], x[2], y[2])
     planes = np.empty((3 * count + 2, triangle_count))
     origin, ddx, ddy = planes[: 3 * count].reshape(3, count, triangle_count)
@@ -852,19 +882,34 @@ def _screen_planes(values: np.ndarray, triangles: _Triangles) -> np.ndarray:
 
 
 def _at_fragments(planes: np.ndarray, pixel: np.ndarray, tri: np.ndarray, width: int) -> np.ndarray:
-    """``value / w`` and ``1 / w`` (C + 1, K) at fragments, from :func:`_screen_planes`.
+    """The values (C, K) of planes (:func:`_planes`) at fragments: pixels and their triangles.
 
     Each is affine on the screen, so it is its value at the triangle's corner
-    0 plus its gradient times the offset from that corner. Dividing by the
-    last row gives the perspective-correct values (OpenGL's interpolation).
+    0 plus its gradient times the offset from that corner. For the planes of
+    :func:`_screen_planes`, ``value / w`` and ``1 / w``: dividing by the last
+    row gives the perspective-correct values (OpenGL's interpolation).
     """
     count = (len(planes) - 2) // 3
-    origin, ddx, ddy = planes[:-2].reshape(3, count, -1)
+    rows = _plane_rows(planes, tri)  # every plane row of each fragment's triangle
+    origin, ddx, ddy = rows[:-2].reshape(3, count, -1)
     py, px = np.divmod(pixel, width)
-    x0, y0 = np.take(planes[-2:], tri, axis=1)
-    # (Gathered one kind of row at a time, the temporaries stay small.)
-    values = np.take(ddx, tri, axis=1)
-    values *= px - x0
-    values += np.take(ddy, tri, axis=1) * (py - y0)
-    values += np.take(origin, tri, axis=1)
-    return values
+    ddx *= px - rows[-2]  # the steps along x times the offset from corner 0
+    ddy *= py - rows[-1]
+    ddx += ddy
+    ddx += origin
+    return ddx
+
+
+def _plane_rows(planes: np.ndarray, tri: np.ndarray) -> np.ndarray:
+    """The columns ``tri`` of ``planes`` (R, T): (R, K).
+
+    The rasterizer emits a triangle's fragments one after the other, so
+    ``tri`` usually runs through each triangle's index in turn; then each
+    column is repeated as often as it comes, which is faster than a gather of
+    every fragment's. Otherwise (fragments reordered by the depth test) a
+    gather.
+    """
+    if len(tri) > 1 and bool(np.all(tri[1:] >= tri[:-1])):
+        first = int(tri[0])
+        return np.repeat(planes[:, first : int(tri[-1]) + 1], np.bincount(tri - first), axis=1)
+    return np.take(planes, tri, axis=1)

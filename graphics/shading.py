@@ -143,10 +143,16 @@ def _corner_angles(e1: np.ndarray, e2: np.ndarray, twice_area: np.ndarray) -> np
     ``e1 = b - a`` and ``e2 = c - a`` as (3, F) rows. The angle at a corner is
     atan2(|u x w|, u . w) for its two edges u, w -- accurate near 0 and pi,
     where arccos is not -- and |u x w| is twice the face's area at every corner.
+    The angles of a triangle sum to pi, so the third is what the first two
+    leave (one arctangent less per face).
     """
-    e3 = e2 - e1
-    dots = np.stack([dot_columns(e1, e2), -dot_columns(e1, e3), dot_columns(e2, e3)])
-    return np.arctan2(twice_area, dots)
+    at_a = dot_columns(e1, e2)  # corner b's edges are a - b = -e1 and c - b = e2 - e1
+    dots = np.stack([at_a, dot_columns(e1, e1) - at_a])
+    angles = np.empty((3, len(twice_area)))
+    np.arctan2(twice_area, dots, out=angles[:2])
+    np.subtract(np.pi, angles[0], out=angles[2])
+    angles[2] -= angles[1]
+    return angles
 
 
 def _plane_fit_normals(v: np.ndarray, f: np.ndarray) -> np.ndarray:

@@ -539,6 +539,31 @@ def test_phong_pixels_are_shade_at_the_ray_hit_with_interpolated_normals():
     assert np.all(image[face < 0] == 0.0)
 
 
+def test_phong_pixels_are_shade_at_the_ray_hit_where_two_meshes_overlap():
+    # Where the spheres overlap the depth test reorders the fragments, so the
+    # shading's chunks hold fragments of many triangles in no order.
+    sphere, sphere_faces = meshes.uv_sphere(10, 20)
+    vertices = np.concatenate([sphere, sphere * 0.6 + [0.5, 0.2, 0.9]])
+    faces = np.concatenate([sphere_faces, sphere_faces + len(sphere)])
+    kwargs = camera_kwargs(128, 128)
+    lights = [Light([3.0, 3.0, 5.0])]
+    material = Material(kd=[0.8, 0.3, 0.2], ks=0.6, shininess=24.0)
+    image = render(vertices, faces, lights=lights, material=material, shading="phong", **kwargs)
+    face, _ = face_buffer(vertices, faces, **kwargs)
+    alone = [
+        face_buffer(vertices, faces[part], **kwargs)[0] >= 0
+        for part in np.split(np.arange(len(faces)), 2)
+    ]
+    assert np.count_nonzero(alone[0] & alone[1]) > 1000
+    seen = np.unique(face[face >= 0])
+    assert seen.min() < len(sphere_faces) <= seen.max()  # both spheres show
+    ys, xs, hit, bary = ray_hits(vertices, faces, face, kwargs["view"], kwargs["projection"])
+    normals = vertex_normals(vertices, faces)[faces[face[ys, xs]]]  # (K, 3, 3)
+    expected = shade(hit, np.einsum("kj,kjc->kc", bary, normals), [0.0, 0.0, 3.0], lights, material)
+    np.testing.assert_allclose(image[ys, xs], expected, atol=1e-9)
+    assert np.all(image[face < 0] == 0.0)
+
+
 def test_a_white_texture_leaves_a_phong_image_unchanged_over_many_pixels():
     # The texture splits the lighting in two parts; both go through the chunks.
     vertices, faces = meshes.uv_sphere(10, 20)
