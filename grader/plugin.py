@@ -23,6 +23,7 @@ import shutil
 import sys
 import tempfile
 import threading
+import warnings
 from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
@@ -422,17 +423,8 @@ def _forget_module(path: Path) -> None:
             del sys.modules[name]
 
 
-def _args(suite: Suite, *, kept: bool = False) -> list[str]:
-    """pytest's command line for one suite (our own empty config, no plugins of the host).
-
-    ``kept``: for a :class:`KeptSuite`, whose capture, terminal and log capture would
-    outlive a run (:func:`run_cases` redirects the output of every run itself).
-    """
-    output = (
-        ["--capture=no", "-p", "no:terminal", "-p", "no:logging"]
-        if kept
-        else ["-q", "--tb=no", "--capture=sys"]
-    )
+def _args(suite: Suite) -> list[str]:
+    """pytest's command line for one suite (our own empty config, no plugins of the host)."""
     return [
         str(suite.path),
         "-c",
@@ -441,7 +433,9 @@ def _args(suite: Suite, *, kept: bool = False) -> list[str]:
         str(suite.path.parent),
         "--disable-plugin-autoload",
         *(arg for name in _UNUSED_PLUGINS for arg in ("-p", f"no:{name}")),
-        *output,
+        "-q",
+        "--tb=no",
+        "--capture=sys",
         "--import-mode=importlib",
         "-o",
         "python_files=q*.py",
@@ -451,46 +445,34 @@ def _args(suite: Suite, *, kept: bool = False) -> list[str]:
 
 
 class KeptSuite:
-    """One suite configured and collected once in this process, its cases run per submission.
+    """One suite collected once in this process, its cases called directly per submission.
 
-    What does not depend on the submission (pytest's configuration, its plugins,
-    the imported suite with the hidden inputs it drew from the secret, the
-    collected cases) is made once; each :meth:`run` gives the cases a fresh
-    ``submission`` fixture (and so a fresh child), fresh copies of their
-    parameters, and fresh fixtures of every scope (the last case of a run tears
-    them all down). A suite whose file or secret changed is collected afresh
-    (see :func:`run_cases`). A suite that fails to load is never kept: the
-    plain path (:func:`run_cases` with ``keep=False``) words its error.
+    What does not depend on the submission (the imported suite, with the hidden
+    inputs it drew from the secret, and its collected cases) is made once, by
+    a collect-only pytest run. Each :meth:`run` gives the cases a fresh
+    ``submission`` (and so a fresh child) and fresh copies of their parameters,
+    and calls each test function as pytest's runner would, inside the warning
+    filters pytest's configuration sets. Only a suite whose every case is
+    plain (see :func:`_plain_suite`) is run this way (``direct``); any other
+    suite, and one that fails to load, is never kept: :func:`run_cases` runs
+    it through ``pytest.main`` for each submission.
     """
 
     def __init__(self, suite: Suite) -> None:
-        args = _args(suite, kept=True)
         self.plugin = GraderPlugin(None)
-        self.config: pytest.Config | None = None
         _forget_module(suite.path)
         log = io.StringIO()
         with contextlib.redirect_stdout(log), contextlib.redirect_stderr(log):
-            # pytest has no public way to keep a configured session; pytester uses this too.
-            from _pytest.config import _prepareconfig
-
-            self.config = _prepareconfig(args, plugins=[self.plugin])
-            try:
-                self.config._do_configure()
-                self.session = pytest.Session.from_config(self.config)
-                self.config.hook.pytest_sessionstart(session=self.session)
-                self.session.perform_collect()
-            except BaseException:
-                self.close()
-                raise
-        # The suite is imported: its assert-rewriting import hook has nothing left to do here.
-        hook = getattr(getattr(self.config, "_assertstate", None), "hook", None)
-        if hook is not None and hook in sys.meta_path:
-            sys.meta_path.remove(hook)
-        self.loaded = not (self.plugin.load_errors or self.session.testsfailed)
+            code = pytest.main([*_args(suite), "--collect-only"], plugins=[self.plugin])
+        self.loaded = code == pytest.ExitCode.OK and not self.plugin.load_errors
         self.items = list(self.plugin.collected)
-        # Cases that need nothing of pytest's run-test protocol are run directly.
-        self.direct = self.loaded and _plain_suite(suite, self.items, self.plugin)
-        # Each run gets its own copy of every case's parameters, as a fresh import gave it.
+        self.direct = self.loaded and _plain_suite(suite, self.items)
+        # Each case's arguments by name, and each run's own copy of every case's parameters
+        # (as a fresh import gave them).
+        self._arguments = {
+            item.nodeid: tuple(inspect.signature(item.function).parameters)
+            for item in (self.items if self.direct else ())
+        }
         self._params = [
             copy.deepcopy(item.callspec.params) if hasattr(item, "callspec") else None
             for item in self.items
@@ -503,33 +485,29 @@ class KeptSuite:
         public_only: bool = False,
         questions: Iterable[str] | None = None,
     ) -> GraderPlugin:
-        """Run the suite's cases against ``submission``; the plugin holds the outcomes.
-
-        An exception from pytest's machinery leaves the session in an unknown
-        state: the caller closes it (see :func:`run_cases`).
-        """
-        assert self.config is not None
+        """Run the suite's cases against ``submission``; the plugin holds the outcomes."""
+        if not self.direct:
+            raise ValueError("only a suite of plain cases (direct) is run by KeptSuite.run")
         plugin = self.plugin
         plugin.begin(submission, public_only=public_only, questions=questions)
         order, _ = plugin.select(self.items)
         for item, params in zip(self.items, self._params, strict=True):
             if params is not None:
                 item.callspec.params.update(copy.deepcopy(params))
-        if self.direct:
-            # The filters pytest would set around each case (no case has marks of its own);
-            # what they record is dropped, as pytest's terminal (not loaded here) would show it.
-            with self.config._catch_configured_warnings(record=True):
-                for item in order:
-                    self._run_direct(item)
-            return plugin
-        protocol = self.config.hook.pytest_runtest_protocol
-        for index, item in enumerate(order):
-            following = order[index + 1] if index + 1 < len(order) else None
-            protocol(item=item, nextitem=following)
+        # The filters pytest sets around each case (its Config._catch_configured_warnings,
+        # with our command line's -W and an empty ini); what they record is dropped, as
+        # pytest's terminal would only show it.
+        with warnings.catch_warnings(record=True):
+            if not sys.warnoptions:
+                warnings.filterwarnings("always", category=DeprecationWarning)
+                warnings.filterwarnings("always", category=PendingDeprecationWarning)
+            warnings.filterwarnings("ignore", category=pytest.PytestAssertRewriteWarning)
+            for item in order:
+                self._run_direct(item)
         return plugin
 
     def _run_direct(self, item: pytest.Function) -> None:
-        """One case as pytest's protocol runs it, for a case :func:`_plain_suite` admits."""
+        """One case as pytest's runner calls it, for a case :func:`_plain_suite` admits."""
         plugin = self.plugin
         plugin.pytest_runtest_setup(item)
         mark = plugin.question_mark(item)
@@ -537,11 +515,11 @@ class KeptSuite:
         params = item.callspec.params if hasattr(item, "callspec") else {}
         arguments = {
             name: plugin.recorder.functions if name == "submission" else params[name]
-            for name in item._fixtureinfo.argnames
+            for name in self._arguments[item.nodeid]
         }
         exc: BaseException | None = None
         try:
-            item.obj(**arguments)
+            item.function(**arguments)
         except (KeyboardInterrupt, pytest.exit.Exception):
             raise
         except BaseException as raised:  # noqa: BLE001  pytest's runner takes them all too
@@ -554,31 +532,19 @@ class KeptSuite:
             outcome = "failed"
         plugin.record(item, "call", outcome, exc)
 
-    def close(self) -> None:
-        """End the session and unconfigure pytest; idempotent."""
-        config, self.config = self.config, None
-        if config is None:
-            return
-        log = io.StringIO()
-        with contextlib.redirect_stdout(log), contextlib.redirect_stderr(log):
-            session = getattr(self, "session", None)
-            try:
-                if session is not None:
-                    config.hook.pytest_sessionfinish(session=session, exitstatus=0)
-            finally:
-                config._ensure_unconfigure()
-
 
 _PLAIN_MARKS = frozenset({QUESTION_MARK, PUBLIC_MARK, "parametrize"})
 
 
-def _plain_suite(suite: Suite, items: list[pytest.Item], plugin: GraderPlugin) -> bool:
+def _plain_suite(suite: Suite, items: list[pytest.Item]) -> bool:
     """Whether every case is a plain function of ``submission`` and its parameters.
 
     Such a case needs nothing of pytest's run-test protocol but the call itself:
-    no other fixture (autouse, xunit setup, a suite's own ``submission``), no
-    skip, xfail, usefixtures or filterwarnings mark, no async function, and no
-    bare ``assert`` in the suite (pytest words those while a case runs).
+    no fixture but the plugin's ``submission`` (no autouse or xunit setup, no
+    ``submission`` of the suite's own or of a ``conftest.py``), no mark but
+    :func:`question`, :func:`public` and ``parametrize``, no class, no async
+    function, no parameter with a default, and no bare ``assert`` in the
+    suite (pytest words those while a case runs).
     """
     try:
         tree = ast.parse(suite.path.read_bytes())
@@ -586,19 +552,23 @@ def _plain_suite(suite: Suite, items: list[pytest.Item], plugin: GraderPlugin) -
         return False
     if any(isinstance(node, ast.Assert) for node in ast.walk(tree)):
         return False
+    folder = suite.path.resolve().parent
+    if any((d / "conftest.py").exists() for d in (folder, *folder.parents)):
+        return False
+    plain = (inspect.Parameter.POSITIONAL_OR_KEYWORD, inspect.Parameter.KEYWORD_ONLY)
     for item in items:
-        if type(item) is not pytest.Function or inspect.iscoroutinefunction(item.obj):
+        if type(item) is not pytest.Function or item.cls is not None:
+            return False
+        if "submission" in vars(item.module) or inspect.iscoroutinefunction(item.function):
             return False
         params = set(item.callspec.params) if hasattr(item, "callspec") else set()
-        info = item._fixtureinfo
-        if not set(info.names_closure) <= {"submission", "request", *params}:
+        if not set(item.fixturenames) <= {"submission", "request", *params}:
             return False
-        if not set(info.argnames) <= {"submission", *params}:
+        arguments = inspect.signature(item.function).parameters.values()
+        if any(a.kind not in plain or a.default is not a.empty for a in arguments):
             return False
-        if "submission" in info.names_closure:
-            definitions = info.name2fixturedefs.get("submission", ())
-            if not definitions or getattr(definitions[-1].func, "__self__", None) is not plugin:
-                return False
+        if not {a.name for a in arguments} <= {"submission", *params}:
+            return False
         if any(mark.name not in _PLAIN_MARKS for mark in item.iter_markers()):
             return False
     return True
@@ -629,25 +599,29 @@ def _kept(suite: Suite) -> tuple[tuple[str, int, int, str], KeptSuite] | None:
     kept = _KEPT.pop(key, None)
     if kept is None:
         for old in [k for k in _KEPT if k[0] == key[0]]:
-            _KEPT.pop(old).close()  # the file or the secret changed
+            del _KEPT[old]  # the file or the secret changed
         try:
             kept = KeptSuite(suite)
         except Exception:  # noqa: BLE001  the plain path runs it and words what went wrong
             return None
-        if not kept.loaded:
-            kept.close()
+        if not kept.direct:
             return None
     while len(_KEPT) >= _KEPT_MAX:
-        _KEPT.pop(next(iter(_KEPT))).close()
+        del _KEPT[next(iter(_KEPT))]
     _KEPT[key] = kept  # the most recently used last
     return key, kept
 
 
-def forget_kept() -> None:
-    """Close every suite kept in this process (the next run collects afresh)."""
+def kept_suites() -> list[str]:
+    """The files of the suites kept in this process, least recently used first."""
     with _KEPT_LOCK:
-        while _KEPT:
-            _KEPT.popitem()[1].close()
+        return [key[0] for key in _KEPT]
+
+
+def forget_kept() -> None:
+    """Forget every suite kept in this process (the next run collects afresh)."""
+    with _KEPT_LOCK:
+        _KEPT.clear()
 
 
 def run_cases(
@@ -671,9 +645,9 @@ def run_cases(
     questions : iterable of str, optional
         Run only these questions.
     keep : bool
-        Keep the configured and collected suite in this process for the next
-        submission (:class:`KeptSuite`; what a grading worker does); the
-        results are the same either way.
+        Keep the collected suite in this process for the next submission and
+        call its cases directly (:class:`KeptSuite`; what a grading worker
+        does), where every case is plain; the results are the same either way.
 
     Returns
     -------
@@ -693,7 +667,6 @@ def run_cases(
                         plugin = kept.run(submission, public_only=public_only, questions=questions)
                 except BaseException as exc:
                     _KEPT.pop(key, None)
-                    kept.close()
                     if not isinstance(exc, Exception):
                         raise
                     plugin = kept.plugin

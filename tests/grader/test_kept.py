@@ -57,7 +57,7 @@ SUBMISSIONS = {
 
 def test_kept_runs_of_the_toy_suite_equal_fresh_ones_in_any_order():
     suite = suite_for("90_toy", SUITES)
-    assert not KeptSuite(suite).direct  # it has a bare assert: pytest's protocol runs it
+    assert not KeptSuite(suite).direct  # it has a bare assert: pytest.main runs it each time
     # One after another in one kept session: no case's outcome leaks into the next run.
     for name in [*SUBMISSIONS, *reversed(SUBMISSIONS)]:
         kept, fresh = _both(suite, SUBMISSIONS[name])
@@ -161,12 +161,13 @@ def test_a_changed_suite_file_is_collected_afresh(tmp_path):
     ],
     ids=["fixture", "assert", "xfail", "own submission"],
 )
-def test_suites_that_need_pytests_protocol_run_through_it_and_grade_the_same(tmp_path, body):
+def test_suites_that_need_pytests_protocol_are_not_kept_and_grade_the_same(tmp_path, body):
     suite = _write(tmp_path, body)
     assert not KeptSuite(suite).direct
     for _ in range(2):
         kept, fresh = _both(suite, {"f": abs})
         assert kept == fresh
+    assert plugin.kept_suites() == []
 
 
 def test_a_suite_that_fails_to_load_is_not_kept_and_says_why(tmp_path):
@@ -174,7 +175,7 @@ def test_a_suite_that_fails_to_load_is_not_kept_and_says_why(tmp_path):
     kept, fresh = _both(suite, {"f": abs})
     assert kept == fresh
     assert kept["error"].startswith("the question suite failed to load")
-    assert not plugin._KEPT
+    assert plugin.kept_suites() == []
 
 
 def test_skips_and_errors_of_the_suite_itself_grade_the_same_run_directly(tmp_path):
@@ -208,7 +209,7 @@ def test_an_interrupt_inside_a_kept_run_drops_the_kept_suite(tmp_path):
         raise KeyboardInterrupt
 
     run_cases(suite, NamespaceSubmission({"f": abs}), keep=True)
-    assert len(plugin._KEPT) == 1
+    assert plugin.kept_suites() == [str(suite.path.resolve())]
 
     class Interrupting(NamespaceSubmission):
         def answer(self, call):
@@ -216,6 +217,17 @@ def test_an_interrupt_inside_a_kept_run_drops_the_kept_suite(tmp_path):
 
     with pytest.raises(KeyboardInterrupt):
         run_cases(suite, Interrupting({"f": interrupt}), keep=True)
-    assert not plugin._KEPT
+    assert plugin.kept_suites() == []
     again = run_cases(suite, NamespaceSubmission({"f": np.negative}), keep=True)
     assert [c.passed for q in again.questions for c in q.cases] == [True]
+
+
+def test_a_conftest_beside_the_suite_keeps_it_off_the_direct_path(tmp_path):
+    (tmp_path / "conftest.py").write_text(
+        "import pytest\n@pytest.fixture\ndef submission():\n    return None\n"
+    )
+    suite = _write(tmp_path, "@question('f', 1)\ndef test_f(submission):\n    submission.f(1)\n")
+    assert not KeptSuite(suite).direct
+    kept, fresh = _both(suite, {"f": abs})
+    assert kept == fresh
+    assert plugin.kept_suites() == []
