@@ -287,7 +287,6 @@ class _Triangles:
     inverse_w: np.ndarray  # (3, T) 1 / w of the corners
     sources: np.ndarray  # see clip_near
     t: np.ndarray
-    depth: np.ndarray  # (5, T) the plane of window depth over the screen (see _planes)
 
 
 @dataclasses.dataclass
@@ -327,8 +326,11 @@ def _visible(
     projection: np.ndarray,
     width: int,
     height: int,
-) -> tuple[_Triangles, _Fragments]:
-    """Stages 1 to 6: from world-space vertices to the nearest fragment per pixel."""
+) -> tuple[_Triangles, _Fragments, np.ndarray]:
+    """Stages 1 to 6: from world-space vertices to the nearest fragment per pixel.
+
+    Also returns the triangles' planes of window depth (5, T) (see :func:`_planes`).
+    """
     clip = np.concatenate([world, np.ones((len(world), 1))], axis=1) @ (projection @ view).T
     tri_faces, parent, sources, t = _clip_near(clip, faces)
     if len(sources) > len(clip):
@@ -350,7 +352,7 @@ def _visible(
     z = window[:, 2][corners]
     reach_far = z.max(axis=0, initial=0.0) > 1.0  # triangles reaching past the far plane
     depth = _planes(z[None], x, y)
-    triangles = _Triangles(corners, parent, x, y, 1.0 / safe_w[corners], sources, t, depth)
+    triangles = _Triangles(corners, parent, x, y, 1.0 / safe_w[corners], sources, t)
 
     # The pixels each triangle covers (no values interpolated: depth is found
     # only where it decides something).
@@ -365,7 +367,7 @@ def _visible(
     win_at = _nearest(pixel, tri, parent, depth, width, width * height)
     if win_at is not None:
         pixel, tri = _select(win_at, pixel, tri)
-    return triangles, _Fragments(pixel, tri)
+    return triangles, _Fragments(pixel, tri), depth
 
 
 def _select(which: np.ndarray, *arrays: np.ndarray) -> list[np.ndarray]:
@@ -473,11 +475,11 @@ def face_buffer(
     w = check_int(width, "width", low=1)
     h = check_int(height, "height", low=1)
     world, f, drawn = _to_world(v, f, model)
-    triangles, frags = _visible(world, f, view, projection, w, h)
+    triangles, frags, depth_planes = _visible(world, f, view, projection, w, h)
     face = np.full(h * w, -1, dtype=np.int64)
     depth = np.full(h * w, np.inf)
     face[frags.pixel] = drawn[triangles.face[frags.triangle]]
-    depth[frags.pixel] = _at_fragments(triangles.depth, frags.pixel, frags.triangle, w)[0]
+    depth[frags.pixel] = _at_fragments(depth_planes, frags.pixel, frags.triangle, w)[0]
     return face.reshape(h, w), depth.reshape(h, w)
 
 
@@ -637,7 +639,7 @@ def render(
     eye = eye[:3] / eye[3]
 
     # 2.-6. Clip, divide, cull, rasterize and depth-test: the visible fragments.
-    triangles, frags = _visible(world, f, view, projection, w, h)
+    triangles, frags = _visible(world, f, view, projection, w, h)[:2]  # (depth is done with)
     pixel, triangle = frags.pixel, frags.triangle
 
     # 7. Shade the visible fragments only, over the background.
@@ -890,26 +892,39 @@ def _at_fragments(planes: np.ndarray, pixel: np.ndarray, tri: np.ndarray, width:
     row gives the perspective-correct values (OpenGL's interpolation).
     """
     count = (len(planes) - 2) // 3
-    rows = _plane_rows(planes, tri)  # every plane row of each fragment's triangle
-    origin, ddx, ddy = rows[:-2].reshape(3, count, -1)
+    origin, ddx, ddy = planes[:-2].reshape(3, count, -1)
+    runs = _runs(tri)
     py, px = np.divmod(pixel, width)
-    ddx *= px - rows[-2]  # the steps along x times the offset from corner 0
-    ddy *= py - rows[-1]
-    ddx += ddy
-    ddx += origin
-    return ddx
+    x0, y0 = _columns(planes[-2:], tri, runs)  # corner 0 of each fragment's triangle
+    values = _columns(ddx, tri, runs)
+    values *= px - x0  # the steps along x times the offset from corner 0
+    step = _columns(ddy, tri, runs)
+    step *= py - y0
+    values += step
+    values += _columns(origin, tri, runs)
+    return values
 
 
-def _plane_rows(planes: np.ndarray, tri: np.ndarray) -> np.ndarray:
-    """The columns ``tri`` of ``planes`` (R, T): (R, K).
+def _runs(tri: np.ndarray) -> tuple[int, np.ndarray] | None:
+    """``tri`` as runs: its first index and how often each index from there comes.
 
     The rasterizer emits a triangle's fragments one after the other, so
-    ``tri`` usually runs through each triangle's index in turn; then each
-    column is repeated as often as it comes, which is faster than a gather of
-    every fragment's. Otherwise (fragments reordered by the depth test) a
-    gather.
+    ``tri`` usually runs through the triangles' indices in turn. ``None`` if it
+    does not (fragments reordered by the depth test).
     """
     if len(tri) > 1 and bool(np.all(tri[1:] >= tri[:-1])):
         first = int(tri[0])
-        return np.repeat(planes[:, first : int(tri[-1]) + 1], np.bincount(tri - first), axis=1)
-    return np.take(planes, tri, axis=1)
+        return first, np.bincount(tri - first)
+    return None
+
+
+def _columns(rows: np.ndarray, tri: np.ndarray, runs: tuple[int, np.ndarray] | None) -> np.ndarray:
+    """The columns ``tri`` of per-triangle ``rows`` (R, T): (R, K).
+
+    With the runs of ``tri`` (:func:`_runs`) each column is repeated as often
+    as it comes, which is faster than a gather of every fragment's.
+    """
+    if runs is None:
+        return np.take(rows, tri, axis=1)
+    first, counts = runs
+    return np.repeat(rows[:, first : first + len(counts)], counts, axis=1)
