@@ -10,18 +10,14 @@ in-process against one submission and gives its :class:`SuiteRun`, and
 from __future__ import annotations
 
 import ast
-import atexit
 import contextlib
 import copy
-import functools
 import hashlib
 import inspect
 import io
 import os
 import re
-import shutil
 import sys
-import tempfile
 import threading
 import warnings
 from collections.abc import Iterable
@@ -355,7 +351,6 @@ class GraderPlugin:
         return results
 
 
-_INI = "[pytest]\n"
 # Builtin plugins a suite run has no use for; unraisableexception alone costs
 # two full garbage collections per run.
 _UNUSED_PLUGINS = (
@@ -375,28 +370,27 @@ _UNUSED_PLUGINS = (
 )
 
 
-@functools.cache
 def ini_file() -> str:
-    """An empty pytest config of our own, so the project's addopts never apply to suites.
+    """An empty pytest config of the grader's own, so the project's addopts never apply to suites.
 
-    It lives in a private directory made by :func:`tempfile.mkdtemp` (mode 0700,
-    a fresh name) for this process alone: a predictable path in a shared
-    ``/tmp`` could be planted by another user with options that import their code.
+    It ships beside this module (``grader/suites.ini``), where only whoever
+    installed the course can write: a predictable path in a shared ``/tmp``
+    could be planted by another user with options that import their code,
+    and a private temporary folder per process was left behind by every
+    process that ended without running its exit handlers (a killed worker).
     """
-    folder = tempfile.mkdtemp(prefix="grader-pytest-")
-    atexit.register(shutil.rmtree, folder, ignore_errors=True)
-    path = Path(folder) / "pytest.ini"
-    path.write_text(_INI)
-    return str(path)
+    return str(Path(__file__).with_name("suites.ini"))
 
 
 # Warnings that only the grader words (a cell number, a question, a time): kept as they are.
+# A cell of the graded notebook, or of another one it is built from ("05_x, cell 3").
+_WHERE = r"(?:\d\d_\w+, )?cell \d+"
 _GRADER_WORDED = re.compile(
-    r"^(cell \d+ did not finish within [\d.]+ s"
-    r"|cell \d+ ended the notebook's process \(it [\w ,-]+\)"
+    rf"^({_WHERE} did not finish within [\d.]+ s"
+    rf"|{_WHERE} ended the notebook's process \(it [\w ,-]+\)"
     r"|question \w+: \w+ timed out after [\d.]+ s)"
 )
-_CELL = re.compile(r"^cell \d+(?:, line \d+)?")
+_CELL = re.compile(rf"^{_WHERE}(?:, line \d+)?")
 
 
 def _after_hidden(warning: str) -> str:
@@ -406,6 +400,8 @@ def _after_hidden(warning: str) -> str:
     --------
     >>> _after_hidden("cell 3, line 2 raised ValueError: [0.123, 4.56]")
     'cell 3, line 2: an error after hidden cases began (its text is withheld)'
+    >>> _after_hidden("05_x, cell 4 raised NameError: name 'secret' is not defined")
+    '05_x, cell 4: an error after hidden cases began (its text is withheld)'
     >>> _after_hidden("question f: f timed out after 2 s; its other cases were not run")
     'question f: f timed out after 2 s; its other cases were not run'
     """

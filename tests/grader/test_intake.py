@@ -336,16 +336,22 @@ def test_an_interrupted_run_leaves_a_valid_gradebook_of_what_it_finished(tmp_pat
 # -- no predictable files ---------------------------------------------------------------
 
 
-def test_the_suites_pytest_config_lives_in_a_private_folder_of_this_process():
-    import stat
-
+def test_the_suites_pytest_config_ships_with_the_grader_and_no_run_leaves_a_folder():
+    import grader
     from grader import plugin
 
     path = Path(plugin.ini_file())
-    folder = path.parent.stat()
-    assert stat.S_IMODE(folder.st_mode) == 0o700 and folder.st_uid == os.getuid()
-    assert path.parent != Path(tempfile.gettempdir())
+    assert path.parent == Path(grader.__file__).parent
     assert path.read_text() == "[pytest]\n"
+    before = set(Path(tempfile.gettempdir()).glob("grader-pytest-*"))
+    done = subprocess.run(
+        [sys.executable, "-c", "from grader import plugin; print(plugin.ini_file())"],
+        capture_output=True,
+        text=True,
+        check=True,
+    )
+    assert done.stdout.strip() == str(path)
+    assert set(Path(tempfile.gettempdir()).glob("grader-pytest-*")) == before
 
 
 # -- the instructor's files and arguments ------------------------------------------
