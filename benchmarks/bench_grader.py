@@ -112,7 +112,7 @@ def run(table: Table) -> None:
         _print(
             table,
             Row(
-                "course: 11 notebooks x 100 learners (extrap.)",
+                f"course: {len(costs)} notebooks x 100 learners (extrap.)",
                 course,
                 "goal: 5 min",
                 300.0,
