@@ -38,6 +38,7 @@ __all__ = [
     "fixed_size_figures",
     "interact",
     "note",
+    "picture_pixel",
     "wide_label",
 ]
 
@@ -63,6 +64,34 @@ class _Note:
 
     def __repr__(self) -> str:
         return self.text
+
+
+def picture_pixel(event: dict, width: int, height: int) -> tuple[int, int]:
+    """The pixel of a picture under an ipyevents mouse event, in the picture's own pixels.
+
+    ``width`` and ``height`` are the picture's size in pixels (its PNG's). The
+    event's position is taken relative to the picture's box on the page
+    (``relativeX``, ``relativeY``, ``boundingRectWidth``, ``boundingRectHeight``)
+    and scaled to that size. ipyevents' own ``dataX`` and ``dataY`` for an
+    ``ipywidgets.Image`` are scaled by the ``<img>``'s ``naturalWidth``, which
+    is 0 while a new picture is being decoded: a demo that redraws on every
+    move would then read a press, move or release in that moment as pixel
+    (0, 0). The result is kept inside the picture.
+
+    Examples
+    --------
+    >>> event = {"relativeX": 41, "relativeY": 10, "boundingRectWidth": 200,
+    ...          "boundingRectHeight": 100}
+    >>> picture_pixel(event, 100, 50)
+    (20, 5)
+    >>> picture_pixel({**event, "relativeX": -3}, 100, 50)
+    (0, 5)
+    """
+    box_width = float(event.get("boundingRectWidth") or width)
+    box_height = float(event.get("boundingRectHeight") or height)
+    x = int(float(event["relativeX"]) * width / box_width)
+    y = int(float(event["relativeY"]) * height / box_height)
+    return min(max(x, 0), width - 1), min(max(y, 0), height - 1)
 
 
 def note(text: str, *, error: bool = False) -> None:
