@@ -66,7 +66,7 @@ which is weighting by ``lambda_i / w_i`` and renormalizing, as OpenGL does.
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -285,6 +285,7 @@ class _Triangles:
     x: np.ndarray  # (3, T) window x of the corners
     y: np.ndarray  # (3, T) window y of the corners
     inverse_w: np.ndarray  # (3, T) 1 / w of the corners
+    depth: np.ndarray  # (3, T) window depth of the corners
     sources: np.ndarray  # see clip_near
     t: np.ndarray
 
@@ -297,7 +298,41 @@ class _Fragments:
     triangle: np.ndarray  # (K,) index into the _Triangles
 
 
-def _vertex_normals(world: np.ndarray, f: np.ndarray) -> np.ndarray:
+def _vertex_normals(world: np.ndarray, f: np.ndarray, triangles: _Triangles) -> np.ndarray:
+    """Angle-weighted vertex normals of the vertices the drawn triangles use.
+
+    A vertex's normal comes from the faces around it, so only those faces
+    are summed (on a closed mesh about half of them are in front): the
+    normals of the vertices drawn are the same as over the whole mesh, to
+    the bit, since :func:`graphics.shading.vertex_normals` sums each
+    vertex's faces in their order. The other vertices get ``+z`` (never
+    used). Should the faces kept make some other vertex's normals cancel, the
+    whole mesh decides instead.
+    """
+    n = len(world)
+    drawn = np.zeros(n, dtype=bool)
+    corners = triangles.corners
+    # A vertex made by clipping blends two of the mesh's vertices (clip_near).
+    drawn[corners if len(triangles.sources) == n else triangles.sources[corners]] = True
+    rows = np.ascontiguousarray(f.T)
+    around = f[np.flatnonzero(drawn[rows[0]] | drawn[rows[1]] | drawn[rows[2]])]
+    used = np.zeros(n, dtype=bool)
+    used[around] = True
+    normals = np.zeros_like(world)
+    normals[:, 2] = 1.0
+    if not len(around):
+        return normals
+    try:
+        if used.all():
+            return vertex_normals(world, around)
+        renumbered = np.cumsum(used) - 1
+        normals[used] = vertex_normals(world[used], renumbered[around])
+    except ValueError:
+        return _all_vertex_normals(world, f)
+    return normals
+
+
+def _all_vertex_normals(world: np.ndarray, f: np.ndarray) -> np.ndarray:
     """Angle-weighted vertex normals; a vertex in no face (never drawn) gets ``+z``."""
     if np.bincount(f.ravel(), minlength=len(world)).all():
         return vertex_normals(world, f)
@@ -326,11 +361,8 @@ def _visible(
     projection: np.ndarray,
     width: int,
     height: int,
-) -> tuple[_Triangles, _Fragments, np.ndarray]:
-    """Stages 1 to 6: from world-space vertices to the nearest fragment per pixel.
-
-    Also returns the triangles' planes of window depth (5, T) (see :func:`_planes`).
-    """
+) -> tuple[_Triangles, _Fragments]:
+    """Stages 1 to 6: from world-space vertices to the nearest fragment per pixel."""
     clip = np.concatenate([world, np.ones((len(world), 1))], axis=1) @ (projection @ view).T
     tri_faces, parent, sources, t = _clip_near(clip, faces)
     if len(sources) > len(clip):
@@ -348,26 +380,36 @@ def _visible(
     x, y = window[:, 0][corners], window[:, 1][corners]
     front = np.flatnonzero(twice_area(x[0], y[0], x[1], y[1], x[2], y[2]) < 0)  # counter-clockwise
     corners, parent, x, y = corners[:, front], parent[front], x[:, front], y[:, front]
-    # Window depth is affine on the screen: a triangle's depth plane gives it at any pixel.
     z = window[:, 2][corners]
     reach_far = z.max(axis=0, initial=0.0) > 1.0  # triangles reaching past the far plane
-    depth = _planes(z[None], x, y)
-    triangles = _Triangles(corners, parent, x, y, 1.0 / safe_w[corners], sources, t)
+    triangles = _Triangles(corners, parent, x, y, 1.0 / safe_w[corners], z, sources, t)
 
     # The pixels each triangle covers (no values interpolated: depth is found
     # only where it decides something).
     pixel, tri, _ = fill_triangles_rows(x, y, width, height, values=np.empty((0, *x.shape)))
     if reach_far.any():  # the fragments beyond the far plane are discarded
         suspect = np.flatnonzero(reach_far[tri])
-        beyond = _at_fragments(depth, pixel[suspect], tri[suspect], width)[0] > 1.0
+        beyond = _depth_at(triangles, pixel[suspect], tri[suspect], width) > 1.0
         if beyond.any():
             keep = np.ones(len(pixel), dtype=bool)
             keep[suspect[beyond]] = False
             pixel, tri = _select(np.flatnonzero(keep), pixel, tri)
-    win_at = _nearest(pixel, tri, parent, depth, width, width * height)
+    win_at = _nearest(pixel, tri, triangles, width, width * height)
     if win_at is not None:
         pixel, tri = _select(win_at, pixel, tri)
-    return triangles, _Fragments(pixel, tri), depth
+    return triangles, _Fragments(pixel, tri)
+
+
+def _depth_at(triangles: _Triangles, pixel: np.ndarray, tri: np.ndarray, width: int) -> np.ndarray:
+    """The window depth (K,) of fragments: pixels and their triangles.
+
+    Window depth is affine on the screen, so a triangle's *depth plane* (its
+    depth at corner 0 and its gradient, :func:`_planes`) gives it at any
+    pixel. Made when asked: depth decides only where pixels are covered
+    twice or a triangle reaches past the far plane.
+    """
+    planes = _planes(triangles.depth[None].copy(), triangles.x, triangles.y)
+    return _at_fragments(planes, pixel, tri, width, _runs(tri))[0]
 
 
 def _select(which: np.ndarray, *arrays: np.ndarray) -> list[np.ndarray]:
@@ -378,8 +420,7 @@ def _select(which: np.ndarray, *arrays: np.ndarray) -> list[np.ndarray]:
 def _nearest(
     pixel: np.ndarray,
     tri: np.ndarray,
-    face: np.ndarray,
-    depth: np.ndarray,
+    triangles: _Triangles,
     width: int,
     size: int,
 ) -> np.ndarray | None:
@@ -388,11 +429,10 @@ def _nearest(
     ``None`` when no pixel is covered twice, so that all of them pass.
 
     The z-buffer as a sort: per pixel the smallest depth wins and, on a tie,
-    the lower face index (``face[tri]``), which is what drawing the faces in
-    order with ``GL_LESS`` keeps. Only pixels covered more than once need
-    sorting, and their fragments' depths (from the triangles' ``depth``
-    planes, :func:`_planes`); on a closed mesh after culling that is a small
-    fraction.
+    the lower face index (``triangles.face[tri]``), which is what drawing the
+    faces in order with ``GL_LESS`` keeps. Only pixels covered more than once
+    need sorting, and their fragments' depths (:func:`_depth_at`); on a
+    closed mesh after culling that is a small fraction.
     """
     # A closed mesh after culling covers each pixel once or not at all: a
     # mask of the pixels hit finds that with less memory than a count would.
@@ -404,8 +444,8 @@ def _nearest(
     contested = count[pixel] > 1
     alone = np.flatnonzero(~contested)
     rivals = np.flatnonzero(contested)
-    at = _at_fragments(depth, pixel[rivals], tri[rivals], width)[0]
-    order = rivals[np.lexsort((face[tri[rivals]], at, pixel[rivals]))]
+    at = _depth_at(triangles, pixel[rivals], tri[rivals], width)
+    order = rivals[np.lexsort((triangles.face[tri[rivals]], at, pixel[rivals]))]
     first = np.ones(len(order), dtype=bool)
     first[1:] = pixel[order][1:] != pixel[order][:-1]
     return np.concatenate([alone, order[first]])
@@ -475,11 +515,11 @@ def face_buffer(
     w = check_int(width, "width", low=1)
     h = check_int(height, "height", low=1)
     world, f, drawn = _to_world(v, f, model)
-    triangles, frags, depth_planes = _visible(world, f, view, projection, w, h)
+    triangles, frags = _visible(world, f, view, projection, w, h)
     face = np.full(h * w, -1, dtype=np.int64)
     depth = np.full(h * w, np.inf)
     face[frags.pixel] = drawn[triangles.face[frags.triangle]]
-    depth[frags.pixel] = _at_fragments(depth_planes, frags.pixel, frags.triangle, w)[0]
+    depth[frags.pixel] = _depth_at(triangles, frags.pixel, frags.triangle, w)
     return face.reshape(h, w), depth.reshape(h, w)
 
 
@@ -634,15 +674,19 @@ def render(
     world, f, drawn = _to_world(v, f, model)
     if coords is not None and coords.ndim == 3:
         coords = coords[drawn]
-    normals = face_normals(world, f) if shading == "flat" else _vertex_normals(world, f)
     eye = np.linalg.solve(view, [0.0, 0.0, 0.0, 1.0])
     eye = eye[:3] / eye[3]
 
     # 2.-6. Clip, divide, cull, rasterize and depth-test: the visible fragments.
-    triangles, frags = _visible(world, f, view, projection, w, h)[:2]  # (depth is done with)
+    triangles, frags = _visible(world, f, view, projection, w, h)
     pixel, triangle = frags.pixel, frags.triangle
 
-    # 7. Shade the visible fragments only, over the background.
+    # 7. Shade the visible fragments only, over the background, with the
+    # normals of the world-space mesh (for the vertices drawn).
+    if shading == "flat":
+        normals = face_normals(world, f)
+    else:
+        normals = _vertex_normals(world, f, triangles)
     mirrored = bool(np.linalg.det(model[:3, :3]) < 0)
     scene = _Scene(world, f, normals, eye, lights, tex, coords, mirrored)
     image = _shade(shading, material, scene, triangles, pixel, triangle, w, h, back)
@@ -728,11 +772,10 @@ def _shade(
     del per_corner  # the image is made after, with less memory held
 
     image = _background(width, height, background)
-    for start in range(0, len(pixel), _CHUNK):
-        chunk = pixel[start : start + _CHUNK]
-        tri = triangle[start : start + _CHUNK]
+    for part, runs in _chunks(triangle):
+        chunk, tri = pixel[part], triangle[part]
         if planes is not None:
-            over_w = _at_fragments(planes, chunk, tri, width)
+            over_w = _at_fragments(planes, chunk, tri, width, runs)
             w = 1.0 / over_w[-1]
         if shading == "phong":
             # A normal is a direction: lighting normalizes it, so its 1 / w
@@ -782,7 +825,7 @@ def _raise_for_all(
     materials: list[Material],
 ) -> None:
     """Raise what shading all the fragments at once raises: the index among all, not in a chunk."""
-    over_w = _at_fragments(planes, pixel, triangle, width)
+    over_w = _at_fragments(planes, pixel, triangle, width, _runs(triangle))
     for m in materials:
         shade_rows(over_w[:3] / over_w[-1], over_w[3:6], scene.eye, scene.lights, m)
 
@@ -883,18 +926,25 @@ def _planes(q: np.ndarray, x: np.ndarray, y: np.ndarray) -> np.ndarray:
     return planes
 
 
-def _at_fragments(planes: np.ndarray, pixel: np.ndarray, tri: np.ndarray, width: int) -> np.ndarray:
+def _at_fragments(
+    planes: np.ndarray,
+    pixel: np.ndarray,
+    tri: np.ndarray,
+    width: int,
+    runs: tuple[int, np.ndarray] | None,
+) -> np.ndarray:
     """The values (C, K) of planes (:func:`_planes`) at fragments: pixels and their triangles.
 
     Each is affine on the screen, so it is its value at the triangle's corner
     0 plus its gradient times the offset from that corner. For the planes of
     :func:`_screen_planes`, ``value / w`` and ``1 / w``: dividing by the last
     row gives the perspective-correct values (OpenGL's interpolation).
+    ``runs`` are those of ``tri`` (:func:`_runs`).
     """
     count = (len(planes) - 2) // 3
     origin, ddx, ddy = planes[:-2].reshape(3, count, -1)
-    runs = _runs(tri)
-    py, px = np.divmod(pixel, width)
+    py = pixel // width  # (a floor division and a product: faster than divmod)
+    px = pixel - py * width
     x0, y0 = _columns(planes[-2:], tri, runs)  # corner 0 of each fragment's triangle
     values = _columns(ddx, tri, runs)
     values *= px - x0  # the steps along x times the offset from corner 0
@@ -903,6 +953,30 @@ def _at_fragments(planes: np.ndarray, pixel: np.ndarray, tri: np.ndarray, width:
     values += step
     values += _columns(origin, tri, runs)
     return values
+
+
+def _chunks(triangle: np.ndarray) -> Iterator[tuple[slice, tuple[int, np.ndarray] | None]]:
+    """The fragments in chunks of about ``_CHUNK``, each with the runs of its triangles.
+
+    Where the fragments come triangle after triangle (:func:`_runs`), the
+    chunks end where a triangle's fragments do, so each chunk's runs are a
+    slice of those of all.
+    """
+    runs = _runs(triangle)
+    if runs is None:
+        for start in range(0, len(triangle), _CHUNK):
+            part = slice(start, start + _CHUNK)
+            yield part, _runs(triangle[part])
+        return
+    first, counts = runs
+    ends = np.cumsum(counts)
+    t0 = f0 = 0
+    while t0 < len(counts):
+        # The triangles whose fragments end within _CHUNK of the chunk's start (at least one).
+        t1 = max(int(np.searchsorted(ends, f0 + _CHUNK, side="right")), t0 + 1)
+        f1 = int(ends[t1 - 1])
+        yield slice(f0, f1), (first + t0, counts[t0:t1])
+        t0, f0 = t1, f1
 
 
 def _runs(tri: np.ndarray) -> tuple[int, np.ndarray] | None:
