@@ -329,6 +329,8 @@ def _num(x: float) -> str:
 def check_faces(faces: ArrayLike, count: int, what: str = "vertices") -> np.ndarray:
     """Check triangles of whole-number indices into ``count`` items; return them as int64.
 
+    An int64 array is returned as it is, not copied (the callers only read it).
+
     Examples
     --------
     >>> check_faces([[0, 1, 2]], 3)
@@ -344,7 +346,7 @@ def check_faces(faces: ArrayLike, count: int, what: str = "vertices") -> np.ndar
     """
     if isinstance(faces, np.ndarray) and faces.shape[1:] == (3,) and _fits_int64(faces):
         # An integer array already (the usual mesh): whole numbers, no round trip through float.
-        f = faces.astype(np.int64)
+        f = faces.astype(np.int64, copy=False)
     else:
         f = check_array(faces, "faces", ("F", 3))
         if not np.array_equal(f, np.round(f)):

@@ -495,7 +495,8 @@ def lambert_and_highlight(
     r = (2.0 * ln) * n
     r -= l
     vr = np.maximum(dot_columns(v, r), 0.0)
-    specular = _power(vr, shininess)  # 0^0 = 1: with f = 0 the highlight is 1 where lit
+    # 0^0 = 1: with f = 0 the highlight is 1 where lit. (vr is used up.)
+    specular = _power(vr, shininess)
     specular *= ln > 0.0
     return np.maximum(ln, 0.0), specular
 
@@ -505,14 +506,14 @@ def _power(x: np.ndarray, exponent: float) -> np.ndarray:
 
     The power is the costliest operation of the model: the usual whole
     shininess (8, 32, 100) takes a few multiplications instead of ``pow``
-    (32 is five squarings).
+    (32 is five squarings). ``x``, a float64 array, is used up (squared in place).
     """
     if not float(exponent).is_integer() or exponent > 2**16:
         return np.power(x, exponent)
     e = int(exponent)
     if e == 0:
         return np.ones(np.shape(x))
-    square = np.array(x, dtype=np.float64)  # x^1, x^2, x^4, ...: one per bit of e
+    square = x  # x^1, x^2, x^4, ...: one per bit of e
     while not e & 1:
         square *= square
         e >>= 1
@@ -662,7 +663,15 @@ def _shade_chunk(
         return False
     view /= length
     # The emission and every light's ambient term are the same at all points.
-    out[:] = (material.ke + sum(light.ambient * material.ka for light in lights))[:, None]
+    ambient = material.ke + sum(light.ambient * material.ka for light in lights)
+    # A white light on a grey surface (as by default) lights every channel the
+    # same: then one channel is lit, and copied to the other two at the end.
+    grey = _is_grey(ambient) and all(
+        _is_grey(light.diffuse * material.kd) and _is_grey(light.specular * material.ks)
+        for light in lights
+    )
+    lit = out[:1] if grey else out
+    lit[:] = ambient[: len(lit), None]
     for light in lights:
         to_light = light.position[:, None] - points
         distance = np.sqrt(dot_columns(to_light, to_light))
@@ -680,15 +689,20 @@ def _shade_chunk(
             # No distance terms: the factor min(1, 1/c) is the same for every
             # point, and 1 (nothing to do) for c <= 1, as by default.
             kd, ks = kd / c, ks / c
-        if np.all(kd == kd[0]) and np.all(ks == ks[0]):
-            # A white light on a grey surface (as by default): the same light
-            # in every channel.
-            lit = kd[0] * diffuse
-            lit += ks[0] * specular
-            out += lit
+        if _is_grey(kd) and _is_grey(ks):  # this light is the same in every channel
+            term = kd[0] * diffuse
+            term += ks[0] * specular
+            lit += term
         else:
             for channel in range(3):
                 out[channel] += kd[channel] * diffuse
                 out[channel] += ks[channel] * specular
-    np.clip(out, 0.0, 1.0, out=out)
+    np.minimum(lit, 1.0, out=lit)  # every term is at least 0: only 1 can be passed
+    if grey:
+        out[1:] = lit
     return True
+
+
+def _is_grey(rgb: np.ndarray) -> bool:
+    """Whether an RGB triple (3,) has the same value in every channel."""
+    return bool(rgb[0] == rgb[1] == rgb[2])

@@ -951,6 +951,7 @@ def _at_fragments(
     step = _columns(ddy, tri, runs)
     step *= py - y0
     values += step
+    del step  # (less memory held: the chunk's arrays stay in cache)
     values += _columns(origin, tri, runs)
     return values
 

@@ -319,6 +319,24 @@ def test_shade_agrees_with_phong_intensity_summed_over_lights():
     np.testing.assert_allclose(ours, expected, atol=1e-14)
 
 
+def test_shade_lights_grey_scenes_once_and_every_channel_alike():
+    # White lights on a grey surface light one channel and copy it (the fast
+    # path); one coloured term anywhere (here the emission) lights each channel.
+    rng = np.random.default_rng(0)
+    points = rng.normal(size=(40, 3))
+    normals = rng.normal(size=(40, 3))
+    eye = np.array([0.0, 0.0, 8.0])
+    lights = [Light([3.0, 4.0, 5.0], attenuation=(2.0, 0.0, 0.0)), Light([-4.0, 1.0, 2.0])]
+    for ke in (0.05, [0.05, 0.0, 0.0]):
+        material = Material(ka=0.3, kd=0.5, ks=0.4, shininess=7.0, ke=ke)
+        ours = shade(points, normals, eye, lights, material)
+        np.testing.assert_allclose(
+            ours, summed_phong(points, normals, eye, lights, material), atol=1e-14
+        )
+        np.testing.assert_array_equal(ours[:, 1], ours[:, 2])
+        assert np.all(ours[:, 0] >= ours[:, 1]) and 0.0 < ours.min() and ours.max() <= 1.0
+
+
 def test_shade_light_above_by_hand_with_inverse_square_attenuation():
     light = Light([0.0, 0.0, 2.0], ambient=0.2, attenuation=(0.0, 0.0, 1.0))
     material = Material(ka=0.5, kd=0.8, ks=0.4, ke=0.0)
