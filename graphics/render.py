@@ -636,7 +636,9 @@ def render(
         ``uv``, a size is not a positive integer, ``model`` is not affine,
         ``view`` not invertible, or ``lights`` / ``material`` are of the wrong
         kind (checked before anything is drawn, so also when nothing is
-        visible).
+        visible); for Gouraud and Phong shading, if the face normals cancel
+        at a vertex drawn or next to one (the normals are found around the
+        faces drawn, as :func:`graphics.shading.vertex_normals` finds them).
 
     Examples
     --------

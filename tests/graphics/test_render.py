@@ -523,6 +523,23 @@ def ray_hits(vertices, faces, face, view, projection):
     return ys, xs, hit, np.stack([1 - beta - gamma, beta, gamma], axis=1)
 
 
+def test_phong_normals_need_only_the_faces_around_the_vertices_drawn():
+    # Triangle 0 faces the camera. Faces 1 and 2 are edge-on (the plane x = 0
+    # holds the eye) and back to back, and share vertex 0 with it; face 3
+    # touches no vertex drawn. Summed over faces 1 and 2 alone, vertex 3's
+    # normals cancel: render must not take that for the mesh's normal there.
+    vertices = [[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, -0.5, -1], [0, 0.5, -1], [0, 0, -2]]
+    faces = [[0, 1, 2], [3, 0, 4], [3, 4, 0], [3, 4, 5]]
+    kwargs = dict(camera_kwargs(32, 32), lights=Light([1.0, 2.0, 4.0]), material=Material())
+    assert np.all(np.isfinite(vertex_normals(vertices, faces)))  # the whole mesh has normals
+    with pytest.raises(ValueError, match="the face normals at vertex 3 cancel"):
+        vertex_normals(vertices[:5], faces[:3])  # the faces around the vertices drawn
+    image = render(vertices, faces, **kwargs)
+    alone = render(vertices, faces[:1], **kwargs)
+    assert np.count_nonzero(image.any(axis=2)) > 20
+    np.testing.assert_allclose(image, alone, atol=1e-12)
+
+
 def test_phong_pixels_are_shade_at_the_ray_hit_with_interpolated_normals():
     # 128 x 128 covers about 9,000 pixels: more than one chunk of fragments.
     vertices, faces = meshes.uv_sphere(10, 20)
