@@ -1110,12 +1110,11 @@ def _triangle_spans(
     # 4. Every scan line gets what it needs of its triangle and of its part,
     # repeated once per line (one repeat of all the rows at once is much
     # faster than a gather of each).
+    # (With no values, the planes and the corner they start at are not needed.)
     count = len(at_corner)
-    per_line = np.repeat(
-        np.vstack([sx[0], sy[0], slope_long, x[0], y[0], at_corner, dx, dy]), lines, axis=1
-    )
-    long_x, long_y, long_slope, corner_x, corner_y = per_line[:5]
-    at_corner, dx, dy = per_line[5:].reshape(3, count, per_line.shape[1])
+    per_triangle = [sx[0], sy[0], slope_long, *([x[0], y[0], at_corner, dx, dy] if count else [])]
+    per_line = np.repeat(np.vstack(per_triangle), lines, axis=1)
+    long_x, long_y, long_slope = per_line[:3]
     part_rows = [
         _interleave(first[0], first[1])
         - (np.cumsum(counts) - counts),  # its first line's y - index
@@ -1131,7 +1130,12 @@ def _triangle_spans(
     start = np.clip(np.ceil(np.minimum(x_long, x_short)), 0, width)
     end = np.clip(np.ceil(np.maximum(x_long, x_short)), 0, width)
     # 6. The values at each span's first pixel, and their step to the next.
-    begin = at_corner + dx * (start - corner_x) + dy * (yy - corner_y)
+    if count:
+        corner_x, corner_y = per_line[3:5]
+        at_corner, dx, dy = per_line[5:].reshape(3, count, per_line.shape[1])
+        begin = at_corner + dx * (start - corner_x) + dy * (yy - corner_y)
+    else:
+        begin = dx = np.empty((0, len(yy)))
     tri = np.repeat(np.arange(len(area)), lines)
     spans = [(yy * width + start).astype(np.int64), (end - start).astype(np.int64), tri]
     keep = np.flatnonzero(start < end)

@@ -448,7 +448,11 @@ def _nearest(
     order = rivals[np.lexsort((triangles.face[tri[rivals]], at, pixel[rivals]))]
     first = np.ones(len(order), dtype=bool)
     first[1:] = pixel[order][1:] != pixel[order][:-1]
-    return np.concatenate([alone, order[first]])
+    # The winners in the fragments' order, which is their triangles' order.
+    win = np.zeros(len(pixel), dtype=bool)
+    win[alone] = True
+    win[order[first]] = True
+    return np.flatnonzero(win)
 
 
 def face_buffer(
@@ -758,54 +762,94 @@ def _shade(
             dataclasses.replace(material, ks=0.0),
             dataclasses.replace(material, ka=0.0, kd=0.0, ke=0.0),
         ]
-    # What is interpolated over each triangle, per corner: (C, 3, T).
-    per_corner = []
+    # What is interpolated over each triangle: per vertex (C, V + M), as rows,
+    # and texture coordinates given per face corner (2, 3, T).
+    per_vertex, at_triangles = [], None
     if shading == "phong":
-        per_corner.append(_per_corner(np.concatenate([scene.world, scene.normals], 1), triangles))
+        per_vertex.append(_carried_rows(np.concatenate([scene.world, scene.normals], 1), triangles))
     elif shading == "gouraud":
         for m in materials:
             at_vertices = shade_rows(scene.world.T, scene.normals.T, scene.eye, scene.lights, m)
-            per_corner.append(_per_corner(at_vertices.T, triangles))
+            per_vertex.append(_carried_rows(at_vertices.T, triangles))
     else:
         at_triangles = _flat_colours(scene, triangles, triangle, materials)
-    if scene.uv is not None:
-        per_corner.append(_uv_per_corner(scene, triangles))
-    planes = _screen_planes(np.concatenate(per_corner), triangles) if per_corner else None
-    del per_corner  # the image is made after, with less memory held
+    at_corners = None
+    if scene.uv is not None and scene.uv.ndim == 2:
+        per_vertex.append(_carried_rows(scene.uv, triangles))
+    elif scene.uv is not None:
+        at_corners = _uv_per_corner(scene, triangles)
+    values = _Values(np.concatenate(per_vertex) if per_vertex else None, at_corners)
 
     image = _background(width, height, background)
-    for part, runs in _chunks(triangle):
+    for part, drawn, runs in _chunks(triangle, len(triangles.face)):
         chunk, tri = pixel[part], triangle[part]
-        if planes is not None:
-            over_w = _at_fragments(planes, chunk, tri, width, runs)
-            w = 1.0 / over_w[-1]
-        if shading == "phong":
-            # A normal is a direction: lighting normalizes it, so its 1 / w
-            # factor needs no dividing out.
-            points, normals = over_w[:3] * w, over_w[3:6]
-            try:
-                lit = [light_rows(points, normals, scene.eye, scene.lights, m) for m in materials]
-            except ValueError:
-                _raise_for_all(planes, pixel, triangle, width, scene, materials)
-                raise
-        elif shading == "gouraud":
-            lit = [over_w[3 * i : 3 * i + 3] * w for i in range(len(materials))]
-            # Interpolated colours may stray past 1 by a rounding error.
-            for colours in lit:
-                np.clip(colours, 0.0, 1.0, out=colours)
-        else:
-            lit = [np.take(colours, tri, axis=1) for colours in at_triangles]
-        if scene.texture is None:
-            (colour,) = lit
-        else:
-            texel = sample_bilinear(scene.texture, (over_w[-3:-1] * w).T)
-            colour = texel.T * lit[0] + lit[1]
-            np.clip(colour, 0.0, 1.0, out=colour)
+        try:
+            colour = _chunk_colours(
+                shading,
+                materials,
+                scene,
+                values,
+                at_triangles,
+                triangles,
+                chunk,
+                tri,
+                drawn,
+                runs,
+                width,
+            )
+        except ValueError:
+            if shading == "phong":
+                _raise_for_all(values, triangles, pixel, triangle, width, scene, materials)
+            raise
         # One channel at a time, through the view of that channel: a scatter
         # by one index array is several times faster than one by two.
         for channel in range(3):
             image[:, channel][chunk] = colour[channel]
     return image
+
+
+def _chunk_colours(
+    shading: str,
+    materials: list[Material],
+    scene: _Scene,
+    values: _Values,
+    at_triangles: list[np.ndarray] | None,
+    triangles: _Triangles,
+    chunk: np.ndarray,
+    tri: np.ndarray,
+    drawn: slice,
+    runs: tuple[int, np.ndarray] | None,
+    width: int,
+) -> np.ndarray:
+    """The colours (3, K) of a chunk of fragments: pixels ``chunk`` of triangles ``tri``.
+
+    ``drawn`` and ``runs`` are the chunk's triangles and runs (:func:`_chunks`).
+    The chunk's arrays go when it is done, before the next chunk's are made.
+    """
+    if values.interpolated:
+        # The planes of the chunk's triangles only: made per chunk, so that they
+        # are never all held at once with the image.
+        planes = _screen_planes(values.at_corners(triangles, drawn), triangles, drawn)
+        over_w = _at_fragments(planes, chunk, tri, width, runs)
+        w = 1.0 / over_w[-1]
+    if shading == "phong":
+        # A normal is a direction: lighting normalizes it, so its 1 / w
+        # factor needs no dividing out.
+        points, normals = over_w[:3] * w, over_w[3:6]
+        lit = [light_rows(points, normals, scene.eye, scene.lights, m) for m in materials]
+    elif shading == "gouraud":
+        lit = [over_w[3 * i : 3 * i + 3] * w for i in range(len(materials))]
+        # Interpolated colours may stray past 1 by a rounding error.
+        for colours in lit:
+            np.clip(colours, 0.0, 1.0, out=colours)
+    else:
+        lit = [np.take(colours, tri, axis=1) for colours in at_triangles]
+    if scene.texture is None:
+        return lit[0]
+    texel = sample_bilinear(scene.texture, (over_w[-3:-1] * w).T)
+    colour = texel.T * lit[0] + lit[1]
+    np.clip(colour, 0.0, 1.0, out=colour)
+    return colour
 
 
 def _background(width: int, height: int, background: np.ndarray) -> np.ndarray:
@@ -819,7 +863,8 @@ def _background(width: int, height: int, background: np.ndarray) -> np.ndarray:
 
 
 def _raise_for_all(
-    planes: np.ndarray,
+    values: _Values,
+    triangles: _Triangles,
     pixel: np.ndarray,
     triangle: np.ndarray,
     width: int,
@@ -827,6 +872,8 @@ def _raise_for_all(
     materials: list[Material],
 ) -> None:
     """Raise what shading all the fragments at once raises: the index among all, not in a chunk."""
+    every = slice(0, len(triangles.face))
+    planes = _screen_planes(values.at_corners(triangles, every), triangles, every)
     over_w = _at_fragments(planes, pixel, triangle, width, _runs(triangle))
     for m in materials:
         shade_rows(over_w[:3] / over_w[-1], over_w[3:6], scene.eye, scene.lights, m)
@@ -853,8 +900,8 @@ def _flat_colours(
     return colours
 
 
-def _per_corner(per_vertex: np.ndarray, triangles: _Triangles) -> np.ndarray:
-    """Per-vertex values (V, C) at the corners of the triangles drawn, (C, 3, T).
+def _carried_rows(per_vertex: np.ndarray, triangles: _Triangles) -> np.ndarray:
+    """Per-vertex values (V, C) at every vertex of the triangles drawn, as rows (C, V + M).
 
     A vertex that clipping made blends two vertices (see :func:`clip_near`).
     """
@@ -862,18 +909,36 @@ def _per_corner(per_vertex: np.ndarray, triangles: _Triangles) -> np.ndarray:
     if len(triangles.sources) > n:
         made = _carry(per_vertex, triangles.sources[n:], triangles.t[n:])
         per_vertex = np.concatenate([per_vertex, made])
-    return np.ascontiguousarray(per_vertex.T)[:, triangles.corners]
+    return np.ascontiguousarray(per_vertex.T)
+
+
+@dataclasses.dataclass
+class _Values:
+    """What is interpolated over the triangles drawn (see :func:`_shade`)."""
+
+    per_vertex: np.ndarray | None  # (C, V + M) rows, at the clipped vertices
+    per_corner: np.ndarray | None  # (2, 3, T) texture coordinates given per face corner
+
+    @property
+    def interpolated(self) -> bool:
+        return self.per_vertex is not None or self.per_corner is not None
+
+    def at_corners(self, triangles: _Triangles, drawn: slice) -> np.ndarray:
+        """The values at the corners of the triangles ``drawn``, (C, 3, n)."""
+        values = []
+        if self.per_vertex is not None:
+            values.append(self.per_vertex[:, triangles.corners[:, drawn]])
+        if self.per_corner is not None:
+            values.append(self.per_corner[:, :, drawn])
+        return np.concatenate(values) if len(values) > 1 else values[0]
 
 
 def _uv_per_corner(scene: _Scene, triangles: _Triangles) -> np.ndarray:
-    """Texture coordinates at the corners of the triangles drawn, (2, 3, T).
+    """Texture coordinates given per face corner (F, 3, 2) at the corners drawn, (2, 3, T).
 
-    Given per vertex (V, 2) or per face corner (F, 3, 2). A vertex made by
-    clipping blends two vertices of its parent face; their ``uv`` are looked
-    up at the parent's corners that hold them.
+    A vertex made by clipping blends two vertices of its parent face; their
+    ``uv`` are looked up at the parent's corners that hold them.
     """
-    if scene.uv.ndim == 2:
-        return _per_corner(scene.uv, triangles)
     # A mirroring model matrix reversed the faces (see _to_world): their corners too.
     per_face_corner = scene.uv[:, ::-1] if scene.mirrored else scene.uv
     sources = triangles.sources[triangles.corners]  # (3, T, 2) vertex indices
@@ -885,8 +950,10 @@ def _uv_per_corner(scene: _Scene, triangles: _Triangles) -> np.ndarray:
     return np.ascontiguousarray(blended.transpose(2, 0, 1))
 
 
-def _screen_planes(values: np.ndarray, triangles: _Triangles) -> np.ndarray:
-    """The planes over the screen of ``value / w`` and ``1 / w`` for per-corner values (C, 3, T).
+def _screen_planes(values: np.ndarray, triangles: _Triangles, drawn: slice) -> np.ndarray:
+    """The planes over the screen of ``value / w`` and ``1 / w`` for per-corner values (C, 3, n).
+
+    ``values`` are at the corners of the triangles ``drawn`` (n of them).
 
     Each plane is its value at corner 0 and its gradient ``(d/dx, d/dy)`` in
     window coordinates: what stepping along a span adds per pixel, and from
@@ -896,9 +963,10 @@ def _screen_planes(values: np.ndarray, triangles: _Triangles) -> np.ndarray:
     """
     count, triangle_count = len(values) + 1, values.shape[2]
     q = np.empty((count, 3, triangle_count))  # value / w at the corners, then 1 / w
-    np.multiply(values, triangles.inverse_w, out=q[:-1])
-    q[-1] = triangles.inverse_w
-    return _planes(q, triangles.x, triangles.y)
+    inverse_w = triangles.inverse_w[:, drawn]
+    np.multiply(values, inverse_w, out=q[:-1])
+    q[-1] = inverse_w
+    return _planes(q, triangles.x[:, drawn], triangles.y[:, drawn])
 
 
 def _planes(q: np.ndarray, x: np.ndarray, y: np.ndarray) -> np.ndarray:
@@ -958,18 +1026,22 @@ def _at_fragments(
     return values
 
 
-def _chunks(triangle: np.ndarray) -> Iterator[tuple[slice, tuple[int, np.ndarray] | None]]:
-    """The fragments in chunks of about ``_CHUNK``, each with the runs of its triangles.
+def _chunks(
+    triangle: np.ndarray, count: int
+) -> Iterator[tuple[slice, slice, tuple[int, np.ndarray] | None]]:
+    """The fragments in chunks of about ``_CHUNK``: each chunk's fragments, triangles and runs.
 
-    Where the fragments come triangle after triangle (:func:`_runs`), the
-    chunks end where a triangle's fragments do, so each chunk's runs are a
-    slice of those of all.
+    The fragments of :func:`_visible` come triangle after triangle
+    (:func:`_runs`): then a chunk ends where a triangle's fragments do, and
+    holds the fragments of a range of triangles (``drawn``), whose runs it
+    gets, counted from the range's first. Otherwise (fragments in any order,
+    ``count`` triangles) each chunk's triangles are all of them.
     """
     runs = _runs(triangle)
     if runs is None:
         for start in range(0, len(triangle), _CHUNK):
             part = slice(start, start + _CHUNK)
-            yield part, _runs(triangle[part])
+            yield part, slice(0, count), _runs(triangle[part])
         return
     first, counts = runs
     ends = np.cumsum(counts)
@@ -978,7 +1050,7 @@ def _chunks(triangle: np.ndarray) -> Iterator[tuple[slice, tuple[int, np.ndarray
         # The triangles whose fragments end within _CHUNK of the chunk's start (at least one).
         t1 = max(int(np.searchsorted(ends, f0 + _CHUNK, side="right")), t0 + 1)
         f1 = int(ends[t1 - 1])
-        yield slice(f0, f1), (first + t0, counts[t0:t1])
+        yield slice(f0, f1), slice(first + t0, first + t1), (0, counts[t0:t1])
         t0, f0 = t1, f1
 
 
@@ -991,7 +1063,9 @@ def _runs(tri: np.ndarray) -> tuple[int, np.ndarray] | None:
     """
     if len(tri) > 1 and bool(np.all(tri[1:] >= tri[:-1])):
         first = int(tri[0])
-        return first, np.bincount(tri - first)
+        # Where each index's run starts, found by bisection (faster than a bincount).
+        starts = np.searchsorted(tri, np.arange(first, int(tri[-1]) + 2, dtype=tri.dtype))
+        return first, np.diff(starts)
     return None
 
 
