@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import itertools
 import os
+import secrets
 import signal
 import time
 from dataclasses import dataclass, field
@@ -130,7 +131,9 @@ class CGroup:
     def create(cls, *, memory: int, pids: int, cpus: float = 1.0) -> CGroup:
         """Make and limit a fresh group per controller; what could not be made is ``missing``."""
         group = cls()
-        name = f"grader-{os.getpid()}-{next(_counter)}"
+        # A grading process that was killed leaves its groups behind, and pids come back:
+        # the random part keeps a new group from colliding with an old one's name.
+        name = f"grader-{os.getpid()}-{next(_counter)}-{secrets.token_hex(4)}"
         own = _own_paths()
         v2 = _v2_parent()
         mounts = _mounts()

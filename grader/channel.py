@@ -21,9 +21,9 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from grader import wire
+from grader import forkserver, wire
 from grader.cgroups import CGroup
-from grader.isolation import Limits, command
+from grader.isolation import Command, Forking, Limits, command, forking
 
 
 class Timeout(Exception):
@@ -150,14 +150,19 @@ class ChildProcess:
         hide: Sequence[str] = (),
         limits: Limits | None = None,
         keep_read: bool = False,
+        forked: bool | None = None,
     ) -> None:
         limits = limits if limits is not None else Limits()
-        cmd = command(method, hide=hide, limits=limits, keep_read=keep_read)
         self.method = method
         self.limits = limits
-        self.workdir, self.uid = cmd.workdir, cmd.uid
-        self.walls, self.missing = list(cmd.walls), dict(cmd.missing)
-        argv = cmd.argv
+        self.forked = forked if forked is not None else forkserver.available()
+        spec: Command | Forking
+        if self.forked:
+            spec = forking(method, hide=hide, limits=limits, keep_read=keep_read)
+        else:
+            spec = command(method, hide=hide, limits=limits, keep_read=keep_read)
+        self.workdir, self.uid = spec.workdir, spec.uid
+        self.walls, self.missing = list(spec.walls), dict(spec.missing)
         root = os.geteuid() == 0
         self.cgroup: CGroup | None = None
         if limits.cgroups and root and sys.platform.startswith("linux"):
@@ -165,12 +170,33 @@ class ChildProcess:
                 memory=limits.cgroup_memory or limits.memory, pids=limits.nproc + 8
             )
             self.missing.update({f"cgroup {k}": v for k, v in self.cgroup.missing.items()})
-            argv = self.cgroup.wrap(argv)
         elif limits.cgroups:
             self.missing["cgroups"] = "only root makes cgroups here"
         self.stderr = tempfile.TemporaryFile()
         try:
-            self.proc = subprocess.Popen(
+            if isinstance(spec, Forking):
+                self.proc = self._fork(spec)
+            else:
+                self.proc = self._popen(spec)
+        except BaseException:
+            self._drop_cgroup()
+            self.stderr.close()
+            if self.workdir:
+                shutil.rmtree(self.workdir, ignore_errors=True)
+            raise
+        assert self.proc.stdin is not None and self.proc.stdout is not None
+        self._in = self.proc.stdin.fileno()
+        self._out = self.proc.stdout.fileno()
+        os.set_blocking(self._in, False)
+        os.set_blocking(self._out, False)
+        self._buffer = bytearray()
+        self._next_id = 0
+
+    def _popen(self, cmd: Command) -> subprocess.Popen[bytes]:
+        """A fresh interpreter behind the mode's walls (where no template can be used)."""
+        argv = self.cgroup.wrap(cmd.argv) if self.cgroup is not None else cmd.argv
+        try:
+            return subprocess.Popen(
                 argv,
                 stdin=subprocess.PIPE,
                 stdout=subprocess.PIPE,
@@ -181,18 +207,30 @@ class ChildProcess:
                 close_fds=True,
                 pass_fds=cmd.pass_fds,
             )
-        except BaseException:
-            self._drop_cgroup()
-            raise
         finally:
             cmd.close()
-        assert self.proc.stdin is not None and self.proc.stdout is not None
-        self._in = self.proc.stdin.fileno()
-        self._out = self.proc.stdout.fileno()
-        os.set_blocking(self._in, False)
-        os.set_blocking(self._out, False)
-        self._buffer = bytearray()
-        self._next_id = 0
+
+    def _fork(self, spec: Forking) -> forkserver.ForkedProcess:
+        """A child forked from this process's template of its kind (``grader.forkserver``)."""
+        to_child, from_parent = os.pipe2(os.O_CLOEXEC)
+        to_parent, from_child = os.pipe2(os.O_CLOEXEC)
+        groups = [
+            os.open(path, os.O_WRONLY | os.O_CLOEXEC)
+            for path in (self.cgroup.procs_files() if self.cgroup is not None else [])
+        ]
+        theirs = [to_child, from_child, self.stderr.fileno(), *groups]
+        try:
+            proc = forkserver.fork(spec, theirs)
+        except BaseException:
+            for fd in (from_parent, to_parent):
+                os.close(fd)
+            raise
+        finally:
+            for fd in (to_child, from_child, *groups):
+                os.close(fd)
+        proc.stdin = os.fdopen(from_parent, "wb", buffering=0)
+        proc.stdout = os.fdopen(to_parent, "rb", buffering=0)
+        return proc
 
     def cpu_seconds(self) -> float | None:
         """CPU seconds the child's processes have used so far (None: cannot be read here)."""

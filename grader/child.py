@@ -316,7 +316,14 @@ def _confine(config):
 
 def main(argv):
     config = json.loads(argv[1]) if len(argv) > 1 else {}
-    walls = _confine(config)
+    if config.get("template"):
+        _template(config)
+        return
+    _serve(config, _confine(config))
+
+
+def _serve(config, walls):
+    """Become the learner's side: the pipes kept, 0-2 on /dev/null, the limits set; serve."""
     # The protocol keeps private copies of the pipes; 0, 1 and 2 become /dev/null.
     protocol_in = os.fdopen(os.dup(0), "rb")
     protocol_out = os.dup(1)
@@ -341,7 +348,279 @@ def main(argv):
     if config.get("cwd"):
         os.chdir(config["cwd"])
     Child.memory_limit = config.get("limits", {}).get("memory") or 0
+    if "numpy.random" in sys.modules:
+        # A forked child would otherwise draw the same numbers as every other one.
+        sys.modules["numpy.random"].seed()
     Child(protocol_in, protocol_out, wire, output).serve(walls)
+
+
+# -- the template: one per grading worker, forked once per submission -------------------
+#
+# Started like a child, but with ``"template": true`` in its CONFIG, it imports what a
+# child needs (numpy, through ``wire``) and nothing of any learner's, then waits on the
+# control socket (the CONFIG's ``"control"`` descriptor) for requests of its grading
+# worker, one datagram each: ``{"op": "fork", "config": {...}}`` with the child's three
+# pipes and its cgroups' ``cgroup.procs`` files as descriptors, answered ``{"pid": n}``
+# with a pidfd of the child; ``{"op": "reap", "pid": n}``, answered ``{"status": s}``
+# (None while it runs). A forked child puts its walls up itself (``_walled``) before it
+# reads its first cell. The template runs no learner code and keeps no learner's data: a
+# child is a copy of it as it was before any learner.
+
+CLONE_NEWNS = 0x00020000
+CLONE_NEWUTS = 0x04000000
+CLONE_NEWIPC = 0x08000000
+CLONE_NEWPID = 0x20000000
+CLONE_NEWNET = 0x40000000
+MS_NOSUID, MS_NODEV, MS_NOEXEC, MS_REC, MS_PRIVATE = 2, 4, 8, 1 << 14, 1 << 18
+PR_SET_PDEATHSIG = 1
+
+
+def _libc():
+    import ctypes
+
+    libc = ctypes.CDLL(None, use_errno=True)
+    return libc, ctypes
+
+
+def _call(result, what):
+    if result < 0:
+        import ctypes
+
+        number = ctypes.get_errno()
+        raise OSError(number, f"{what}: {os.strerror(number)}")
+
+
+def _mount(source, target, kind, flags, data=None):
+    libc, ctypes = _libc()
+    encode = lambda text: None if text is None else text.encode()  # noqa: E731
+    _call(
+        libc.mount(
+            encode(source), encode(target), encode(kind), ctypes.c_ulong(flags), encode(data)
+        ),
+        f"mount {target}",
+    )
+
+
+def _template(config):
+    import array
+    import signal
+    import socket
+
+    here = os.path.dirname(os.path.abspath(__file__))
+    sys.path[:0] = [here] + [p for p in config.get("paths", []) if p not in sys.path]
+    import confine  # noqa: F401  (the fallback's walls, ready for every child)
+    import wire  # noqa: F401  (numpy with it: what every child would import first)
+
+    sys.path.remove(here)
+    libc, _ = _libc()
+    libc.prctl(PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0)
+    if config.get("namespaces"):
+        # A child's pid 1 is forked by a process that then ends: it stays the template's.
+        # (Without namespaces a child is forked directly, and what a learner's process
+        # leaves behind goes to init, as from a freshly started child.)
+        libc.prctl(confine.PR_SET_CHILD_SUBREAPER, 1, 0, 0, 0)
+    program = None
+    if config.get("seccomp"):
+        with open(config["seccomp"], "rb") as file:
+            program = file.read()
+    control = socket.socket(fileno=config["control"])
+    tracked = set()
+    while True:
+        if not tracked:
+            _reap_untracked()
+        try:
+            data, ancillary, _, _ = control.recvmsg(1 << 20, socket.CMSG_SPACE(64 * 4))
+        except InterruptedError:
+            continue
+        if not data:
+            return
+        fds = array.array("i")
+        for level, kind, payload in ancillary:
+            if level == socket.SOL_SOCKET and kind == socket.SCM_RIGHTS:
+                fds.frombytes(payload[: len(payload) - len(payload) % fds.itemsize])
+        fds = list(fds)
+        try:
+            request = json.loads(data)
+            if request["op"] == "fork":
+                pid = _fork(control, request["config"], fds, program)
+                tracked.add(pid)
+                pidfd = os.pidfd_open(pid)
+                try:
+                    control.sendmsg(
+                        [json.dumps({"pid": pid}).encode()],
+                        [(socket.SOL_SOCKET, socket.SCM_RIGHTS, array.array("i", [pidfd]))],
+                    )
+                finally:
+                    os.close(pidfd)
+            elif request["op"] == "reap":
+                pid = int(request["pid"])
+                status = None
+                if pid in tracked:
+                    done, status = os.waitpid(pid, os.WNOHANG)
+                    if done:
+                        tracked.discard(pid)
+                    else:
+                        status = None
+                control.send(json.dumps({"status": status}).encode())
+            else:
+                control.send(json.dumps({"error": f"unknown op {request['op']!r}"}).encode())
+        except Exception as exc:  # a bad request answers an error; the template goes on
+            control.send(json.dumps({"error": f"{type(exc).__name__}: {exc}"}).encode())
+        finally:
+            for fd in fds:
+                os.close(fd)
+
+
+def _reap_untracked():
+    """Reap what is left of earlier children (a fallback learner's orphans): none is tracked."""
+    while True:
+        try:
+            pid, _ = os.waitpid(-1, os.WNOHANG)
+        except ChildProcessError:
+            return
+        if pid == 0:
+            return
+
+
+def _fork(control, config, fds, program):
+    """Fork one child; return its pid (in a pid namespace of its own under bubblewrap)."""
+    namespaces = bool(config.get("namespaces"))
+    if not namespaces:
+        pid = os.fork()
+        if pid == 0:
+            _become(control, config, fds, program)
+        return pid
+    read_end, write_end = os.pipe()
+    first = os.fork()
+    if first == 0:
+        code = 70
+        try:
+            os.close(read_end)
+            libc, _ = _libc()
+            flags = CLONE_NEWNS | CLONE_NEWUTS | CLONE_NEWIPC | CLONE_NEWPID | CLONE_NEWNET
+            _call(libc.unshare(flags), "unshare")
+            pid = os.fork()
+            if pid == 0:
+                os.close(write_end)
+                _become(control, config, fds, program)
+            os.write(write_end, str(pid).encode())
+            code = 0
+        finally:
+            os._exit(code)
+    os.close(write_end)
+    try:
+        os.waitpid(first, 0)
+        text = os.read(read_end, 64)
+    finally:
+        os.close(read_end)
+    if not text:
+        raise RuntimeError("the child could not be made (unshare failed)")
+    return int(text)
+
+
+def _init(child):
+    """Reap every process of the namespace; end as ``child`` ended (128 + a signal)."""
+    import signal
+
+    null = os.open(os.devnull, os.O_RDWR)
+    for fd in (0, 1, 2):
+        os.dup2(null, fd)
+    os.close(null)
+    for number in range(1, signal.NSIG):
+        try:
+            signal.signal(number, signal.SIG_DFL)
+        except (OSError, ValueError):
+            pass
+    while True:
+        try:
+            pid, status = os.waitpid(-1, 0)
+        except ChildProcessError:
+            os._exit(70)
+        if pid == child:
+            code = os.waitstatus_to_exitcode(status)
+            os._exit(128 - code if code < 0 else code)
+
+
+class _Unfit(Exception):
+    """The child's limits leave it no room to run."""
+
+
+def _become(control, config, fds, program):
+    """In the forked child: walls up, then serve, and never return into the template."""
+    try:
+        walls = _walled(control, config, fds, program)
+        _serve(config, walls)
+    except BaseException as exc:
+        text = (
+            str(exc)
+            if isinstance(exc, _Unfit)
+            else f"the sandbox's walls could not be put up: {exc}"
+        )
+        try:
+            os.write(2, f"{text}\n".encode())
+        except OSError:
+            pass
+        os._exit(3)
+    os._exit(0)
+
+
+def _walled(control, config, fds, program):
+    """Join the cgroups, take the pipes, build the filesystem, drop every privilege."""
+    import confine
+
+    control.close()
+    stdin, stdout, stderr, *groups = fds
+    for fd in groups:
+        os.write(fd, b"0")
+    os.setsid()
+    for fd, target in ((stdin, 0), (stdout, 1), (stderr, 2)):
+        os.dup2(fd, target)
+    os.closerange(3, confine.max_fd())
+    limit = config.get("limits", {}).get("memory")
+    with open("/proc/self/statm") as file:
+        held = int(file.read().split()[0]) * os.sysconf("SC_PAGE_SIZE")
+    if limit and held > limit:
+        # A fresh interpreter would not start under it; a copy of the template would fail
+        # at its first allocation.
+        raise _Unfit(
+            f"the memory limit ({limit >> 20} MiB) is below what Python and numpy "
+            f"already hold ({held >> 20} MiB)"
+        )
+    walls = []
+    if config.get("namespaces"):
+        # This process is pid 1 of fresh pid, mount, network, ipc and uts namespaces; the
+        # template's own filesystem view (bubblewrap's) is copied and made private, then
+        # every place it could write is new: /proc of its own pids, an empty /tmp and home.
+        _mount(None, "/", None, MS_REC | MS_PRIVATE)
+        _mount("proc", "/proc", "proc", MS_NOSUID | MS_NODEV | MS_NOEXEC)
+        size = int(config["tmpfs"])
+        for path, mode in (("/tmp", "1777"), (config["home"], "0777")):
+            _mount("tmpfs", path, "tmpfs", MS_NOSUID | MS_NODEV, f"size={size},mode={mode}")
+        os.chdir(config["home"])
+        walls.append("namespaces")
+        uid = config.get("uid")
+        if uid is not None:
+            confine.drop_user(uid, uid, False, bounding=True)
+            walls.append("uid")
+        else:
+            confine.drop_capabilities()
+            walls.append("user namespace")
+        confine.no_new_privs()
+        if program is not None:
+            confine.load_seccomp(program)
+            walls.append("seccomp")
+        # The learner's code is not pid 1, which would ignore the kernel's SIGXCPU and
+        # SIGXFSZ: this process stays as the namespace's init, as bubblewrap's does.
+        pid = os.fork()
+        if pid:
+            _init(pid)
+        return walls
+    walls = _confine(config)
+    # Dies with its template. (Not inherited across a fork, and cleared by a change of uid:
+    # set here, after it.)
+    libc, _ = _libc()
+    libc.prctl(PR_SET_PDEATHSIG, 9, 0, 0, 0)
+    return walls
 
 
 if __name__ == "__main__":

@@ -197,19 +197,33 @@ class _CapData(ctypes.Structure):
     ]
 
 
-def drop_user(uid, gid, keep_read):
-    """Become ``uid``/``gid``; with ``keep_read``, keep only ``CAP_DAC_READ_SEARCH``."""
+def _last_cap():
+    try:
+        with open("/proc/sys/kernel/cap_last_cap") as file:
+            return int(file.read())
+    except (OSError, ValueError):
+        return 40
+
+
+def _drop_bounding(keep=None):
+    libc = _libc()
+    for cap in range(_last_cap() + 1):
+        if cap != keep:
+            _check(libc.prctl(PR_CAPBSET_DROP, cap, 0, 0, 0), f"dropping capability {cap}")
+
+
+def drop_user(uid, gid, keep_read, bounding=False):
+    """Become ``uid``/``gid``; with ``keep_read``, keep only ``CAP_DAC_READ_SEARCH``.
+
+    With ``bounding``, the bounding set is emptied too (as ``setpriv
+    --bounding-set=-all`` does): nothing executed later can regain a capability.
+    """
     libc = _libc()
     if keep_read:
-        try:
-            with open("/proc/sys/kernel/cap_last_cap") as file:
-                last = int(file.read())
-        except (OSError, ValueError):
-            last = 40
-        for cap in range(last + 1):
-            if cap != CAP_DAC_READ_SEARCH:
-                _check(libc.prctl(PR_CAPBSET_DROP, cap, 0, 0, 0), f"dropping capability {cap}")
+        _drop_bounding(keep=CAP_DAC_READ_SEARCH)
         _check(libc.prctl(PR_SET_KEEPCAPS, 1, 0, 0, 0), "PR_SET_KEEPCAPS")
+    elif bounding:
+        _drop_bounding()
     os.setgroups([])
     os.setresgid(gid, gid, gid)
     os.setresuid(uid, uid, uid)
@@ -222,6 +236,37 @@ def drop_user(uid, gid, keep_read):
     libc.prctl(PR_CAP_AMBIENT, PR_CAP_AMBIENT_CLEAR_ALL, 0, 0, 0)
     if os.getuid() != uid or os.geteuid() != uid or os.getgroups():
         raise ConfineError(f"could not become uid {uid}")
+
+
+def drop_capabilities():
+    """Drop every capability (bounding, effective, permitted, inheritable, ambient), same uid.
+
+    For a child in a user namespace of its own, whose uid stays the grader's.
+    """
+    libc = _libc()
+    _drop_bounding()
+    libc.prctl(PR_CAP_AMBIENT, PR_CAP_AMBIENT_CLEAR_ALL, 0, 0, 0)
+    header = _CapHeader(0x20080522, 0)
+    data = (_CapData * 2)()
+    _check(libc.syscall(SYS_CAPSET, ctypes.byref(header), data), "capset")
+    with open("/proc/self/status") as file:
+        status = file.read()
+    for key in ("CapEff:", "CapPrm:", "CapInh:", "CapBnd:"):
+        if int(status.split(key)[1].split()[0], 16):
+            raise ConfineError(f"a capability is left: {key} {status.split(key)[1].split()[0]}")
+
+
+def no_new_privs():
+    """Set ``PR_SET_NO_NEW_PRIVS``: no execve gains a privilege from now on."""
+    _check(_libc().prctl(PR_SET_NO_NEW_PRIVS, 1, 0, 0, 0), "PR_SET_NO_NEW_PRIVS")
+
+
+def max_fd():
+    """One past the highest file descriptor this process may hold."""
+    import resource
+
+    soft = resource.getrlimit(resource.RLIMIT_NOFILE)[0]
+    return soft if 0 < soft < 1 << 20 else 1 << 20
 
 
 def apply(config):

@@ -43,6 +43,11 @@ CHILD_ENV = {
 }
 
 
+# What a fork server's template keeps under bubblewrap, for its forked children only: new
+# namespaces and mounts (SYS_ADMIN), the change of uid (SETUID, SETGID), emptying the
+# bounding set (SETPCAP). Every child drops them all before it reads a cell.
+TEMPLATE_CAPS = ("CAP_SYS_ADMIN", "CAP_SETUID", "CAP_SETGID", "CAP_SETPCAP")
+
 # The limit of one cell or one call, in CPU seconds: the default of every command.
 DEFAULT_TIMEOUT = 10.0
 
@@ -99,7 +104,9 @@ class SandboxError(RuntimeError):
 def runtime_dir() -> Path:
     """A private copy of what the child runs (``child.py``, ``wire.py``, ``confine.py``).
 
-    Also the fallback's seccomp program, ``seccomp.bpf``, where one can be built.
+    Also the seccomp programs, where they can be built: the fallback's
+    (``seccomp.bpf``) and the one a forked child under bubblewrap loads itself
+    (``seccomp-bubblewrap.bpf``).
     """
     path = Path(tempfile.mkdtemp(prefix="grader-child-"))
     here = Path(__file__).parent
@@ -108,11 +115,12 @@ def runtime_dir() -> Path:
         os.chmod(path / name, 0o644)
     from grader import seccomp
 
-    try:
-        (path / "seccomp.bpf").write_bytes(seccomp.program("fallback"))
-        os.chmod(path / "seccomp.bpf", 0o644)
-    except seccomp.SeccompUnavailable:
-        pass
+    for name, profile in (("seccomp.bpf", "fallback"), ("seccomp-bubblewrap.bpf", "bubblewrap")):
+        try:
+            (path / name).write_bytes(seccomp.program(profile))
+            os.chmod(path / name, 0o644)
+        except seccomp.SeccompUnavailable:
+            pass
     os.chmod(path, 0o755)
     atexit.register(shutil.rmtree, path, ignore_errors=True)
     return path
@@ -254,8 +262,15 @@ def bwrap_argv(
     limits: Limits = Limits(),
     seccomp_fd: int | None = None,
     uid: int | None = None,
+    template: bool = False,
 ) -> list[str]:
-    """The bubblewrap command line that starts one child (bubblewrap's arguments inline)."""
+    """The bubblewrap command line that starts one child (bubblewrap's arguments inline).
+
+    With ``template``, the command line of a fork server's template instead
+    (:mod:`grader.forkserver`): the same filesystem, no seccomp filter and no
+    change of uid, and the capabilities a forked child needs to build its own
+    namespaces and drop to its uid, which it does before it reads a cell.
+    """
     parts = interpreter_parts()
     root = os.geteuid() == 0
     argv = [
@@ -352,7 +367,14 @@ def bwrap_argv(
     command = [executable, "-I", "-S", f"{INSIDE_RUNTIME}/child.py", json.dumps(config)]
     if seccomp_fd is not None:
         argv += ["--seccomp", str(seccomp_fd)]
-    if root:
+    if template:
+        if root:
+            argv += ["--cap-drop", "ALL"]
+        else:
+            argv += ["--unshare-user", "--disable-userns"]
+        for cap in TEMPLATE_CAPS:
+            argv += ["--cap-add", cap]
+    elif root:
         uid_text = str(uid if uid is not None else child_uid())
         argv += ["--cap-drop", "ALL"]
         for cap in ("CAP_SETUID", "CAP_SETGID", "CAP_SETPCAP"):
@@ -545,6 +567,86 @@ def command(
         env = {**CHILD_ENV, "HOME": workdir, "TMPDIR": workdir}
         cwd = workdir
     return Command(argv, env, cwd, tuple(pass_fds), uid, workdir, walls, missing, closing)
+
+
+@dataclass
+class Forking:
+    """How to fork one child of ``method`` from a template (:mod:`grader.forkserver`).
+
+    ``key`` names the template it needs (children of one key share one),
+    :meth:`template` is the command that starts that template, and ``config``
+    is what the forked child is told: the walls to put up and its limits.
+    ``walls`` and ``missing`` are as in :class:`Command`.
+    """
+
+    method: str
+    key: tuple[Any, ...]
+    config: dict[str, Any]
+    hide: tuple[str, ...]
+    uid: int | None = None
+    workdir: str | None = None
+    walls: list[str] = field(default_factory=list)
+    missing: dict[str, str] = field(default_factory=dict)
+
+    def template(self, control: int) -> Command:
+        """The command that starts this key's template, its control socket at ``control``."""
+        config: dict[str, Any] = {"template": True, "paths": site_paths(), "control": control}
+        if self.method == "bubblewrap":
+            config["namespaces"] = True
+            if seccomp_program() is not None:
+                config["seccomp"] = f"{INSIDE_RUNTIME}/seccomp-bubblewrap.bpf"
+            argv = bwrap_argv(config, hide=self.hide, template=True)
+            return Command(argv, dict(CHILD_ENV), "/", (control,))
+        argv = [interpreter()[0], "-I", "-S", str(runtime_dir() / "child.py"), json.dumps(config)]
+        return Command(argv, {**CHILD_ENV, "HOME": "/", "TMPDIR": "/tmp"}, "/", (control,))
+
+
+def _template_key(method: str, hide: tuple[str, ...]) -> tuple[Any, ...]:
+    return _key_of(method, hide, shutil.which("bwrap") if method == "bubblewrap" else None)
+
+
+@functools.lru_cache(maxsize=64)
+def _key_of(method: str, hide: tuple[str, ...], bwrap: str | None) -> tuple[Any, ...]:
+    if method != "bubblewrap":
+        return (method, interpreter()[0])
+    # Children whose masks differ cannot share a filesystem: the key is the command line.
+    return (method, *bwrap_argv({"paths": site_paths()}, hide=hide, template=True))
+
+
+def forking(
+    method: str, *, hide: Sequence[str] = (), limits: Limits = Limits(), keep_read: bool = False
+) -> Forking:
+    """The :class:`Forking` of one child of ``method``: the walls of :func:`command`."""
+    if method not in MODES:
+        raise ValueError(f"method must be one of {', '.join(MODES)}; got {method!r}")
+    hide = tuple(hide)
+    config: dict[str, Any] = {"limits": limits.rlimits(), "printed": limits.printed}
+    missing: dict[str, str] = {}
+    uid: int | None = None
+    workdir: str | None = None
+    if method == "bubblewrap":
+        if seccomp_program() is None:
+            missing["seccomp"] = "no filter can be built here"
+        uid = child_uid() if os.geteuid() == 0 else None
+        config.update(
+            namespaces=True,
+            paths=[f"{INSIDE_SITE}/{n}" for n in range(len(site_paths()))],
+            tmpfs=limits.tmpfs,
+            home=INSIDE_HOME,
+            uid=uid,
+        )
+    else:
+        workdir = tempfile.mkdtemp(prefix="grader-work-")
+        config.update(paths=site_paths(), cwd=workdir)
+        if method == "fallback":
+            uid = child_uid()
+            os.chown(workdir, uid, uid)
+            os.chmod(workdir, 0o700)
+            config["confine"] = fallback_config(uid, workdir, hide=hide, keep_read=keep_read)
+            if "landlock" not in config["confine"]:
+                missing["landlock"] = "the kernel has no Landlock"
+    key = _template_key(method, hide)
+    return Forking(method, key, config, hide, uid, workdir, [], missing)
 
 
 def _probe(method: str, keep_read: bool) -> tuple[str | None, tuple[str, ...]]:

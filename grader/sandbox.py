@@ -49,6 +49,11 @@ function twice. A call that sleeps or blocks uses no CPU, so a wall-clock
 backstop (:attr:`Limits.wall`, by default ``3 × timeout + 10`` s) still ends
 it. Where no CPU time can be read (not Linux), the limit is the wall clock.
 
+**Start.** A child is a fork of a template that has imported numpy and
+nothing of any learner's (:mod:`grader.forkserver`), one per grading process
+and kind of child; the fork puts up the walls above itself before it reads a
+cell. Where the host has no pidfds, a child is a fresh interpreter instead.
+
 **Where it lives.** One module per concern, their public names gathered here:
 :mod:`grader.isolation` (what the child needs of the host and must never see,
 the command line of each mode, and :class:`~grader.isolation.Isolation`, which

@@ -1,0 +1,226 @@
+"""Children forked from a template: each one as fresh and as walled in as a started one.
+
+The sandbox's own tests (``test_sandbox.py``, ``test_hostile.py``) run through
+the fork server already, since it is how every child is made here. These
+tests are about what forking could add: something of one child left for the
+next, a way from a child to its template, a template that outlives its
+grader, and the fresh-interpreter path that stays for hosts without pidfds.
+"""
+
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+
+import pytest
+
+from grader import forkserver, isolation, sandbox
+from grader.channel import ChildProcess, Deadline
+from tests.grader.test_sandbox import MODES, ROOT, WALLED, child
+
+pytestmark = pytest.mark.skipif(not forkserver.available(), reason="no pidfds here")
+
+
+def _template_of(mode):
+    found = [t for t in forkserver.running() if t.key[0] == mode]
+    assert len(found) == 1, found
+    return found[0]
+
+
+LEAVE = """
+import os, socket, stat
+def leave(name):
+    left = []
+    for folder in ('/tmp', os.getcwd(), '/dev/shm', '/var/tmp'):
+        try:
+            with open(os.path.join(folder, name), 'w') as file:
+                file.write('hello')
+            left.append(folder)
+        except OSError:
+            pass
+    try:
+        server = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
+        server.bind('\\0' + name)
+        server.listen()
+        left.append('abstract socket')
+        globals()['kept'] = server
+    except OSError:
+        pass
+    return left
+def find(name):
+    found = []
+    for folder in ('/tmp', os.getcwd(), '/dev/shm', '/var/tmp'):
+        if os.path.exists(os.path.join(folder, name)):
+            found.append(folder)
+    try:
+        client = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
+        client.connect('\\0' + name)
+        found.append('abstract socket')
+    except OSError:
+        pass
+    return found
+"""
+
+
+@pytest.mark.parametrize("mode", WALLED)
+def test_nothing_one_child_leaves_is_there_for_the_next(mode):
+    name = f"left-by-the-last-{os.getpid()}-{time.monotonic_ns()}"
+    with child(LEAVE, mode=mode) as first:
+        left = first.leave(name)
+        assert first.find(name) == left  # what it left, it sees itself
+        with child(LEAVE, mode=mode) as second:
+            assert second.find(name) == []
+    # Its working directory and /tmp at least were writable: the test could have failed.
+    assert len(left) >= 1
+
+
+SPY = """
+import ctypes, os, socket, stat
+def spy(template_pid):
+    libc = ctypes.CDLL(None, use_errno=True)
+    open_fds = []
+    for fd in range(256):
+        try:
+            mode = os.fstat(fd).st_mode
+        except OSError:
+            continue
+        open_fds.append([fd, 'socket' if stat.S_ISSOCK(mode) else 'pipe' if stat.S_ISFIFO(mode)
+                         else 'other'])
+    signalled = libc.kill(template_pid, 0)
+    libc.kill(-1, 9)
+    try:
+        processes = sorted(int(p) for p in os.listdir('/proc') if p.isdigit())
+    except OSError:
+        processes = None
+    return [open_fds, signalled, processes]
+"""
+
+
+@pytest.mark.parametrize("mode", WALLED)
+def test_a_child_holds_no_way_to_its_template(mode):
+    with child("def f():\n    return 1", mode=mode) as first:
+        assert first.f() == 1
+    template = _template_of(mode)
+    with child(SPY, mode=mode) as sub:
+        open_fds, signalled, processes = sub.spy(template.proc.pid)
+    # Only the pipes of the protocol and /dev/null: no control socket, nothing of the template.
+    assert [kind for _, kind in open_fds].count("socket") == 0
+    assert {kind for _, kind in open_fds} <= {"pipe", "other"}
+    # The template's pid is no process it can signal (another pid namespace, or another uid).
+    assert signalled == -1
+    if mode == "bubblewrap":
+        assert processes is not None and processes[0] == 1 and len(processes) <= 3
+    # kill(-1, SIGKILL) reached none of the grader's processes: the template still forks.
+    assert template.alive() and _template_of(mode) is template
+    with child("def f():\n    return 2", mode=mode) as sub:
+        assert sub.f() == 2
+
+
+@pytest.mark.parametrize("mode", MODES)
+def test_children_are_fresh_copies_not_one_process_reused(mode):
+    code = "import os, numpy as np\ndef who():\n    return [os.getpid(), float(np.random.random())]"
+    seen = []
+    with child(code, mode=mode) as sub:
+        for _ in range(3):
+            seen.append(sub.who())
+            sub.submission.stop_child()
+    if mode == "bubblewrap":
+        # Each child is the init-reaped process 2 of a pid namespace of its own.
+        assert {pid for pid, _ in seen} == {2}
+    else:
+        assert len({pid for pid, _ in seen}) == 3
+    # numpy's global generator is seeded afresh in each, as in a new interpreter.
+    assert len({number for _, number in seen}) == 3
+
+
+@pytest.mark.parametrize("mode", MODES)
+def test_a_dead_template_is_replaced(mode):
+    with child("def f():\n    return 1", mode=mode) as sub:
+        assert sub.f() == 1
+    template = _template_of(mode)
+    os.kill(template.proc.pid, signal.SIGKILL)
+    template.proc.wait(timeout=10)
+    with child("def f():\n    return 3", mode=mode) as sub:
+        assert sub.f() == 3
+    assert _template_of(mode) is not template
+
+
+OWNER = """
+import sys, time
+from grader.channel import ChildProcess, Deadline
+child = ChildProcess(sys.argv[1])
+child.ready(Deadline(60, 60))
+from grader import forkserver
+(template,) = forkserver.running()
+print(template.proc.pid, child.proc.pid, flush=True)
+time.sleep(60)
+"""
+
+
+def _gone(pid, seconds=10):
+    deadline = time.monotonic() + seconds
+    while time.monotonic() < deadline:
+        try:
+            with open(f"/proc/{pid}/stat") as file:
+                if file.read().rsplit(")", 1)[1].split()[0] == "Z":
+                    return True
+        except FileNotFoundError:
+            return True
+        time.sleep(0.05)
+    return False
+
+
+@pytest.mark.parametrize("mode", MODES)
+def test_the_template_and_its_children_die_with_their_grading_process(mode):
+    env = {**os.environ, "PYTHONPATH": os.getcwd()}
+    owner = subprocess.Popen(
+        [sys.executable, "-c", textwrap.dedent(OWNER), mode],
+        stdout=subprocess.PIPE,
+        text=True,
+        env=env,
+        start_new_session=True,
+    )
+    try:
+        template_pid, child_pid = (int(n) for n in owner.stdout.readline().split())
+        assert not _gone(template_pid, 0.2) and not _gone(child_pid, 0.2)
+        owner.kill()
+        owner.wait(timeout=10)
+        assert _gone(template_pid)
+        assert _gone(child_pid)
+    finally:
+        owner.kill()
+        owner.stdout.close()
+
+
+@pytest.mark.parametrize("mode", MODES)
+def test_without_pidfds_a_child_is_a_fresh_interpreter(mode):
+    if mode == "fallback" and not ROOT:
+        pytest.skip("the fallback needs root")
+    keep_read = mode == "fallback" and isolation.HOST.fallback_needs()[1]
+    fresh = ChildProcess(mode, forked=False, keep_read=keep_read)
+    try:
+        fresh.ready(Deadline(60, 60))
+        assert not isinstance(fresh.proc, forkserver.ForkedProcess)
+        assert fresh.request({"op": "cell", "number": 1, "source": "x = 2"}, fresh.deadline())
+        forked = ChildProcess(mode, keep_read=keep_read)
+        try:
+            forked.ready(Deadline(60, 60))
+            assert isinstance(forked.proc, forkserver.ForkedProcess)
+            # The same walls either way.
+            assert forked.walls == fresh.walls
+        finally:
+            forked.kill()
+    finally:
+        fresh.kill()
+
+
+def test_a_template_reports_why_it_could_not_start(tmp_path, monkeypatch):
+    fake = tmp_path / "bwrap"
+    fake.write_text("#!/bin/sh\necho 'bwrap: No permissions to create new namespace' >&2\nexit 1\n")
+    fake.chmod(0o755)
+    monkeypatch.setenv("PATH", f"{tmp_path}:{os.environ['PATH']}")
+    with pytest.raises(forkserver.TemplateError, match="No permissions to create new namespace"):
+        ChildProcess("bubblewrap")
+    assert sandbox.Isolation().probe("bubblewrap")[0].startswith("bubblewrap could not start")
