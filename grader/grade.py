@@ -19,8 +19,8 @@ Every notebook has a wall-clock budget (:attr:`Settings.budget`) that covers
 reading it, running its cells and calls, and judging its answers: calls past
 it fail at once, and a worker still busy with it shortly after is killed, its
 row an error. Each learner's reports are written as soon as their last notebook
-is graded and ``grades.csv`` after every notebook, so an interrupted run keeps
-what it finished.
+is graded, and ``grades.csv`` at most once a second as results come in and
+once more at the end, so an interrupted run keeps what it finished.
 """
 
 from __future__ import annotations
@@ -667,7 +667,7 @@ def _replace_file(path: Path, text: str) -> None:
 
 
 class Reports:
-    """Writes ``grades.csv`` after every result and each learner's pages once they are done."""
+    """Writes ``grades.csv`` as results come in and each learner's pages once they are done."""
 
     def __init__(
         self,
@@ -686,20 +686,32 @@ class Reports:
         for job in self.jobs:
             self.left[job.submission] += 1
         self.done: dict[int, SubmissionResult] = {}
+        # Each learner's finished indices, so that a learner's pages read only theirs.
+        self.indices: dict[str, list[int]] = defaultdict(list)
+        self._unwritten = False
+        self._next_write = 0.0
         self.names = {job.submission: job.report or safe_name(job.submission) for job in jobs}
         from grader.report import csv as csv_report
 
-        # grades.csv is rewritten after every result; earlier rows are not worked out again.
+        # grades.csv is rewritten as results come in; earlier rows are not worked out again.
         self.gradebook = csv_report.Gradebook(ids)
 
     def add(self, index: int, result: SubmissionResult) -> None:
         self.done[index] = result
         self.gradebook.add(index, result)
-        self.write_csv()
+        self._unwritten = True
+        if time.monotonic() >= self._next_write:
+            self.write_csv()
         learner = self.jobs[index].submission
+        self.indices[learner].append(index)
         self.left[learner] -= 1
         if self.left[learner] == 0:
             self.write_learner(learner)
+
+    def flush(self) -> None:
+        """Write ``grades.csv`` if a result came since it was last written."""
+        if self._unwritten:
+            self.write_csv()
 
     def finished(self) -> list[SubmissionResult]:
         return [self.done[i] for i in sorted(self.done)]
@@ -716,7 +728,18 @@ class Reports:
         ]
 
     def write_csv(self) -> None:
+        """Rewrite ``grades.csv`` now.
+
+        :meth:`add` rewrites it at most every second, and no more than a
+        twentieth of the time (a class of 12,000 rows would otherwise write
+        gigabytes): so a reader sees the batch's progress, and a batch that
+        is killed leaves what it had a second before.
+        """
+        start = time.monotonic()
         _replace_file(self.out / "grades.csv", self.gradebook.text(self.missing()))
+        took = time.monotonic() - start
+        self._unwritten = False
+        self._next_write = time.monotonic() + max(1.0, 20 * took)
 
     def write_lms(self) -> None:
         """``lms.csv``: one row per learner (their id where a roster gives it) and their total."""
@@ -748,7 +771,7 @@ class Reports:
         from grader.report import html as html_report
         from grader.report import json as json_report
 
-        theirs = [r for i, r in sorted(self.done.items()) if self.jobs[i].submission == learner]
+        theirs = [self.done[i] for i in sorted(self.indices[learner])]
         stem = self.names[learner]
         json_report.write(learner, theirs, self.out / f"{stem}.json")
         _replace_file(
@@ -769,6 +792,7 @@ def write_reports(
     reports = Reports(out, jobs, hidden=hidden)
     for index, result in enumerate(results):
         reports.add(index, result)
+    reports.flush()
 
 
 def _archive_of(job: Job, unpacked: Sequence[Any]) -> Any:
@@ -919,12 +943,20 @@ def main(
         reports = Reports(out, batch, hidden=hidden, suites_dir=suites_dir, ids=ids)
         reports.skipped = [s for archive in unpacked for s in archive.skipped]
         reports.write_csv()
-        if scheduler is not None:
-            from grader.cluster import grade_on_cluster
+        try:
+            if scheduler is not None:
+                from grader.cluster import grade_on_cluster
 
-            grade_on_cluster(batch, settings, scheduler, on_result=reports.add, progress=progress)
-        else:
-            grade_all(batch, settings, jobs_count=jobs, progress=progress, on_result=reports.add)
+                grade_on_cluster(
+                    batch, settings, scheduler, on_result=reports.add, progress=progress
+                )
+            else:
+                grade_all(
+                    batch, settings, jobs_count=jobs, progress=progress, on_result=reports.add
+                )
+        finally:
+            # Whatever was graded is in grades.csv, even if the batch was interrupted.
+            reports.flush()
         results = reports.finished()
         reports.write_class(batch)
         if lms:

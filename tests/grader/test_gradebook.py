@@ -1,6 +1,8 @@
 """``grades.csv`` built up one result at a time is the file written from all of them at once."""
 
+import csv
 import random
+import time
 
 import pytest
 
@@ -60,3 +62,35 @@ def test_the_gradebook_takes_only_rows_without_questions_as_extra_rows():
     book = csv_report.Gradebook()
     with pytest.raises(ValueError, match="extra must be rows without questions"):
         book.text([_result("x", "01_a", ["p"])])
+
+
+def test_a_batch_rewrites_grades_csv_at_most_every_second_and_in_full_at_the_end(
+    tmp_path, monkeypatch
+):
+    from grader import grade
+
+    results = [_result(f"l{i:04d}", "01_transformations_2d", ["q1", "q2"]) for i in range(400)]
+    jobs = [grade.Job("", r.submission, r.notebook) for r in results]
+    written = []
+    replace = grade._replace_file
+
+    def counted(path, text):
+        written.append((path.name, text.count("\n")))
+        replace(path, text)
+
+    monkeypatch.setattr(grade, "_replace_file", counted)
+    reports = grade.Reports(tmp_path, jobs)
+    start = time.monotonic()
+    for index, result in enumerate(results):
+        reports.add(index, result)
+    elapsed = time.monotonic() - start
+    rewrites = [rows for name, rows in written if name == "grades.csv"]
+    # Once for the first result, then at most once a second (it was 400 times before).
+    assert 1 <= len(rewrites) <= 1 + elapsed
+    assert rewrites[0] == 2  # the header and the first row
+    reports.flush()
+    with open(tmp_path / "grades.csv", newline="") as file:
+        rows = list(csv.DictReader(file))
+    assert [row["submission"] for row in rows] == [r.submission for r in results]
+    # Each learner's page is written once, from their own results.
+    assert sum(name.endswith(".html") for name, _ in written) == 400
