@@ -286,6 +286,7 @@ class _Triangles:
     y: np.ndarray  # (3, T) window y of the corners
     inverse_w: np.ndarray  # (3, T) 1 / w of the corners
     depth: np.ndarray  # (3, T) window depth of the corners
+    gradients: np.ndarray  # (6, T) what makes a plane over each (see _gradients)
     sources: np.ndarray  # see clip_near
     t: np.ndarray
 
@@ -294,7 +295,7 @@ class _Triangles:
 class _Fragments:
     """The visible fragment of each covered pixel."""
 
-    pixel: np.ndarray  # (K,) linear index y * W + x
+    pixel: np.ndarray  # (K,) linear index y * W + x (int32 where it fits: less memory held)
     triangle: np.ndarray  # (K,) index into the _Triangles
 
 
@@ -382,7 +383,9 @@ def _visible(
     corners, parent, x, y = corners[:, front], parent[front], x[:, front], y[:, front]
     z = window[:, 2][corners]
     reach_far = z.max(axis=0, initial=0.0) > 1.0  # triangles reaching past the far plane
-    triangles = _Triangles(corners, parent, x, y, 1.0 / safe_w[corners], z, sources, t)
+    triangles = _Triangles(
+        corners, parent, x, y, 1.0 / safe_w[corners], z, _gradients(x, y), sources, t
+    )
 
     # The pixels each triangle covers (no values interpolated: depth is found
     # only where it decides something).
@@ -397,6 +400,8 @@ def _visible(
     win_at = _nearest(pixel, tri, triangles, width, width * height)
     if win_at is not None:
         pixel, tri = _select(win_at, pixel, tri)
+    if width * height <= np.iinfo(np.int32).max:
+        pixel = pixel.astype(np.int32)
     return triangles, _Fragments(pixel, tri)
 
 
@@ -408,7 +413,7 @@ def _depth_at(triangles: _Triangles, pixel: np.ndarray, tri: np.ndarray, width: 
     pixel. Made when asked: depth decides only where pixels are covered
     twice or a triangle reaches past the far plane.
     """
-    planes = _planes(triangles.depth[None].copy(), triangles.x, triangles.y)
+    planes = _planes(triangles.depth[None].copy(), triangles.gradients)
     return _at_fragments(planes, pixel, tri, width, _runs(tri))[0]
 
 
@@ -802,9 +807,12 @@ def _shade(
                 _raise_for_all(values, triangles, pixel, triangle, width, scene, materials)
             raise
         # One channel at a time, through the view of that channel: a scatter
-        # by one index array is several times faster than one by two.
+        # by one index array is several times faster than one by two (and by
+        # indices of numpy's own index type, not int32).
+        at = chunk.astype(np.intp)
         for channel in range(3):
-            image[:, channel][chunk] = colour[channel]
+            image[:, channel][at] = colour[channel]
+        del colour, at  # (before the next chunk's arrays are made)
     return image
 
 
@@ -966,33 +974,56 @@ def _screen_planes(values: np.ndarray, triangles: _Triangles, drawn: slice) -> n
     inverse_w = triangles.inverse_w[:, drawn]
     np.multiply(values, inverse_w, out=q[:-1])
     q[-1] = inverse_w
-    return _planes(q, triangles.x[:, drawn], triangles.y[:, drawn])
+    return _planes(q, triangles.gradients[:, drawn])
 
 
-def _planes(q: np.ndarray, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+def _gradients(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """What turns a value's changes along two edges of each triangle into its gradient.
+
+    ``x`` and ``y`` (3, T) are the corners' window coordinates and ``A`` twice
+    the triangle's signed area. A value that changes by ``d1`` from corner 0
+    to corner 1 and by ``d2`` to corner 2 has the gradient
+    ``d/dx = d1 (y2 - y0) / A - d2 (y1 - y0) / A`` and
+    ``d/dy = d2 (x1 - x0) / A - d1 (x2 - x0) / A``. Returned as rows (6, T):
+    the four factors in that order, then the window x and y of corner 0. The
+    same for every value interpolated over a triangle, so found once.
+    """
+    inverse = 1.0 / twice_area(x[0], y[0], x[1], y[1], x[2], y[2])
+    return np.stack(
+        [
+            (y[2] - y[0]) * inverse,
+            (y[1] - y[0]) * inverse,
+            (x[1] - x[0]) * inverse,
+            (x[2] - x[0]) * inverse,
+            x[0],
+            y[0],
+        ]
+    )
+
+
+def _planes(q: np.ndarray, gradients: np.ndarray) -> np.ndarray:
     """The planes over the screen of values affine on it, given at the corners (C, 3, T).
 
-    ``x`` and ``y`` (3, T) are the corners' window coordinates. Returned as
+    ``gradients`` (6, T) are the triangles' (:func:`_gradients`). Returned as
     rows (3 C + 2, T): the C values at corner 0, their d/dx, their d/dy, and
     the window x and y of corner 0 (what :func:`_at_fragments` takes).
     ``q`` is used up (overwritten).
     """
     count, triangle_count = q.shape[0], q.shape[2]
-    inverse = 1.0 / twice_area(x[0], y[0], x[1], y[1], x[2], y[2])
     planes = np.empty((3 * count + 2, triangle_count))
     origin, ddx, ddy = planes[: 3 * count].reshape(3, count, triangle_count)
     origin[:] = q[:, 0]
     # The changes from corner 0 to corners 1 and 2 (in place: q is not needed
-    # after), and the gradient that makes them:
-    # d/dx = (d1 (y2 - y0) - d2 (y1 - y0)) / A, d/dy = (d2 (x1 - x0) - d1 (x2 - x0)) / A.
+    # after), and the gradient that makes them.
     d1, d2 = q[:, 1], q[:, 2]
     d1 -= origin
     d2 -= origin
-    np.multiply(d1, (y[2] - y[0]) * inverse, out=ddx)
-    ddx -= d2 * ((y[1] - y[0]) * inverse)
-    np.multiply(d2, (x[1] - x[0]) * inverse, out=ddy)
-    ddy -= d1 * ((x[2] - x[0]) * inverse)
-    planes[-2], planes[-1] = x[0], y[0]
+    along_y2, along_y1, along_x1, along_x2 = gradients[:4]
+    np.multiply(d1, along_y2, out=ddx)
+    ddx -= d2 * along_y1
+    np.multiply(d2, along_x1, out=ddy)
+    ddy -= d1 * along_x2
+    planes[-2:] = gradients[4:]
     return planes
 
 
