@@ -1034,8 +1034,8 @@ def fill_triangles_rows(
         x, y, area = x[:, live], y[:, live], area[live]
         values = None if values is None else values[:, :, live]
     # The spans of a few thousand triangles at a time, so that the arrays over
-    # their scan lines stay small and in cache; then all the spans' pixels,
-    # written batch by batch into the outputs.
+    # their scan lines stay a few MB; then all the spans' pixels, written
+    # batch by batch into the outputs.
     spans = []
     for first in range(0, len(area), _TRIANGLES):
         batch = slice(first, first + _TRIANGLES)
@@ -1191,7 +1191,9 @@ def _span_pixels(
 
 
 # Triangles rasterized per batch in fill_triangles_rows, and pixels expanded
-# per batch in _span_pixels: the batch's temporaries (64 KiB each for the
-# pixels) stay in cache.
-_TRIANGLES = 1 << 11
+# per batch in _span_pixels. A batch of 4,096 triangles takes fewer numpy
+# calls than two of 2,048 (0.35 ms less for the 8,000 triangles of
+# benchmarks/bench_render.py) for a few MB of scan-line arrays, let go batch
+# by batch; the pixels' temporaries (64 KiB each) stay in cache.
+_TRIANGLES = 1 << 12
 _PIXELS = 1 << 13

@@ -725,6 +725,21 @@ def test_fill_triangles_gives_fill_triangles_pixels_and_weights():
         assert np.all(triangle == 0)
 
 
+def test_fill_triangles_of_many_triangles_is_each_triangle_in_turn():
+    # More triangles than the rasterizer takes in one batch (a few thousand):
+    # each triangle's fragments are its own, and they come triangle after
+    # triangle, the order graphics.render's shading relies on.
+    rng = np.random.default_rng(0)
+    centres = rng.uniform(-2, 66, size=(9000, 1, 2))
+    triangles = centres + rng.uniform(-3, 3, size=(9000, 3, 2))
+    pixels, triangle, bary = fill_triangles(triangles, 64, 64)
+    assert np.all(np.diff(triangle) >= 0) and len(np.unique(triangle)) > 6000
+    for i in (0, 2047, 2048, 4095, 4096, 6000, 8191, 8192, 8999):
+        alone, _, weights = fill_triangles(triangles[[i]], 64, 64)
+        np.testing.assert_array_equal(pixels[triangle == i], alone)
+        np.testing.assert_allclose(bary[triangle == i], weights, atol=1e-12)
+
+
 def test_fill_triangles_rows_is_fill_triangles_on_component_rows():
     rng = np.random.default_rng(1)
     corners = rng.uniform(-5, 45, size=(30, 3, 2))
