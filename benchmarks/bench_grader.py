@@ -1,10 +1,10 @@
-"""The grader: one notebook against nbclient in a fresh process; a class of 100 with --jobs 2.
+"""The grader: one notebook against nbclient in a fresh process; a class of 400 with --jobs 2.
 
 nbgrader and otter-grader execute each notebook in a fresh kernel (nbclient);
 the grader starts a sandboxed child per notebook in a long-lived worker and
 runs the tests in the worker. The class figure is extrapolated to the whole
-course (11 notebooks × 100 learners) from the per-notebook cost of grading
-the 11 solution notebooks.
+course (every notebook × 100 learners) from the per-notebook cost of grading
+the solution notebooks.
 """
 
 from __future__ import annotations
@@ -76,9 +76,10 @@ def run(table: Table) -> None:
         repeat=3,
     )
 
+    size = 400
     with tempfile.TemporaryDirectory(prefix="bench-grader-") as tmp:
         subs = Path(tmp) / "subs"
-        for i in range(100):
+        for i in range(size):
             learner = CLASS_MIX[i % len(CLASS_MIX)]
             target = subs / f"learner{i:03d}" / NOTEBOOK.name
             target.parent.mkdir(parents=True)
@@ -86,7 +87,7 @@ def run(table: Table) -> None:
         start = time.perf_counter()
         results = main([subs], Path(tmp) / "out", jobs=2, progress=False)
         wall = time.perf_counter() - start
-        assert len(results) == 100
+        assert len(results) == size
 
         solutions = sorted((PROJECT / "solutions").glob("*.ipynb"))
         costs = {}
@@ -98,16 +99,30 @@ def run(table: Table) -> None:
     _print(
         table,
         Row(
-            "class of 100, notebook 01, --jobs 2 (wall)",
+            f"class of {size}, notebook 01, --jobs 2 (wall)",
             wall,
-            "nbclient x100 / 2 (est.)",
-            single.theirs * 100 / 2,
-            note=f"{wall / 100 * 1e3:.0f} ms per submission",
+            f"nbclient x{size} / 2 (est.)",
+            single.theirs * size / 2,
+            note=f"{wall / size * 1e3:.0f} ms per submission",
+        ),
+    )
+    # The batch's wall time per notebook times the cores it had: what a notebook costs a
+    # core, start-up included (2 workers, their suites, the class report).
+    _print(
+        table,
+        Row(
+            f"grading, per notebook per core (class of {size})",
+            wall / size * 2,
+            "goal: 60 ms",
+            0.060,
+            goal="<= 1x",
+            note=f"sandbox: {sandbox}; 1,000 x 12 notebooks at this rate: "
+            f"{wall / size * 12_000 / 60:.1f} min",
         ),
     )
     first = costs.get("01_transformations_2d")
     if first:
-        course = wall * sum(costs.values()) / first
+        course = wall / size * 100 * sum(costs.values()) / first
         per = ", ".join(f"{k[:2]} {v * 1e3:.0f}" for k, v in costs.items())
         _print(
             table,

@@ -334,8 +334,10 @@ class ChildProcess:
             self.proc.wait(timeout=10)
         except subprocess.TimeoutExpired:
             pass
-        if self.method == "fallback" and self.uid is not None:
-            # Without a pid namespace, a process that left the session is found by its uid.
+        held = self.cgroup is not None and bool(self.cgroup.dirs)
+        if self.method == "fallback" and self.uid is not None and not held:
+            # Without a pid namespace, a process that left the session is found by its uid
+            # (in a cgroup it cannot leave that, and the group's kill finds it).
             for _ in range(3):
                 pids = _uid_pids(self.uid)
                 if not pids:

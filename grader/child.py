@@ -408,10 +408,17 @@ def _template(config):
 
     here = os.path.dirname(os.path.abspath(__file__))
     sys.path[:0] = [here] + [p for p in config.get("paths", []) if p not in sys.path]
+    import gc
+    import resource  # noqa: F401  (every child sets its rlimits)
+
     import confine  # noqa: F401  (the fallback's walls, ready for every child)
     import wire  # noqa: F401  (numpy with it: what every child would import first)
 
     sys.path.remove(here)
+    # What is here now stays unchanged in every child: the collector leaves it alone, so a
+    # child does not copy the template's pages by touching its objects.
+    gc.collect()
+    gc.freeze()
     libc, _ = _libc()
     libc.prctl(PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0)
     if config.get("namespaces"):

@@ -104,7 +104,9 @@ class Template:
                 self._socket.sendmsg([data], [(socket.SOL_SOCKET, socket.SCM_RIGHTS, rights)])
             else:
                 self._socket.send(data)
-            reply, ancillary, _, _ = self._socket.recvmsg(_MESSAGE, socket.CMSG_SPACE(4 * 4))
+            reply, ancillary, _, _ = self._socket.recvmsg(
+                _MESSAGE, socket.CMSG_SPACE(4 * 4), socket.MSG_CMSG_CLOEXEC
+            )
         except OSError as exc:  # socket.timeout is an OSError too
             raise TemplateError(f"the template stopped answering: {exc}; {self.why()}") from None
         if not reply:
@@ -190,6 +192,11 @@ class ForkedProcess:
         except BaseException:
             os.close(pidfd)
             raise
+
+    @property
+    def pidfd(self) -> int | None:
+        """The pidfd this process holds the child by (None once it was reaped)."""
+        return self._pidfd
 
     def poll(self) -> int | None:
         if self.returncode is None and self._pidfd is not None:

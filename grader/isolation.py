@@ -209,8 +209,18 @@ def _readable_tree(roots: Iterable[str], hidden: Sequence[str]) -> tuple[list[st
     Landlock grants a right to a whole directory tree; to keep a hidden
     directory inside an allowed one (``graphics`` in a site-packages), the
     directories above it get only the right to list, and each of their other
-    entries the right to read.
+    entries the right to read. Worked out once per set of roots and of the
+    hidden paths that lie under them or hold them (a submission's own path rarely does).
     """
+    roots = tuple(dict.fromkeys(os.path.realpath(r) for r in roots))
+    # A hidden path matters when it lies under a root, or holds one.
+    inside = tuple(sorted({h for h in hidden if any(_under(h, r) or _under(r, h) for r in roots)}))
+    read, listed = _walk_tree(roots, inside)
+    return list(read), list(listed)
+
+
+@functools.lru_cache(maxsize=32)
+def _walk_tree(roots: tuple[str, ...], hidden: tuple[str, ...]) -> tuple[tuple[str, ...], ...]:
     read: list[str] = []
     listed: list[str] = []
 
@@ -228,10 +238,10 @@ def _readable_tree(roots: Iterable[str], hidden: Sequence[str]) -> tuple[list[st
         for entry in entries:
             visit(entry.path)
 
-    for root in dict.fromkeys(os.path.realpath(r) for r in roots):
+    for root in roots:
         if os.path.exists(root):
             visit(root)
-    return read, listed
+    return tuple(read), tuple(listed)
 
 
 def _hidden_paths(hide: Iterable[str]) -> list[str]:

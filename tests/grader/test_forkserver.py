@@ -208,6 +208,8 @@ def test_without_pidfds_a_child_is_a_fresh_interpreter(mode):
         try:
             forked.ready(Deadline(60, 60))
             assert isinstance(forked.proc, forkserver.ForkedProcess)
+            # Held close-on-exec: no process this one starts holds the child too.
+            assert not os.get_inheritable(forked.proc.pidfd)
             # The same walls either way.
             assert forked.walls == fresh.walls
         finally:

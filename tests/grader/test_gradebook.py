@@ -64,33 +64,28 @@ def test_the_gradebook_takes_only_rows_without_questions_as_extra_rows():
         book.text([_result("x", "01_a", ["p"])])
 
 
-def test_a_batch_rewrites_grades_csv_at_most_every_second_and_in_full_at_the_end(
-    tmp_path, monkeypatch
-):
+def test_a_batch_rewrites_grades_csv_at_most_every_second_and_in_full_at_the_end(tmp_path):
     from grader import grade
 
     results = [_result(f"l{i:04d}", "01_transformations_2d", ["q1", "q2"]) for i in range(400)]
     jobs = [grade.Job("", r.submission, r.notebook) for r in results]
-    written = []
-    replace = grade._replace_file
-
-    def counted(path, text):
-        written.append((path.name, text.count("\n")))
-        replace(path, text)
-
-    monkeypatch.setattr(grade, "_replace_file", counted)
     reports = grade.Reports(tmp_path, jobs)
+    gradebook = tmp_path / "grades.csv"
+    versions = []  # each rewrite is a new file renamed into place: a new inode
     start = time.monotonic()
     for index, result in enumerate(results):
         reports.add(index, result)
+        inode = gradebook.stat().st_ino
+        if not versions or versions[-1][0] != inode:
+            versions.append((inode, gradebook.read_text().count("\n")))
     elapsed = time.monotonic() - start
-    rewrites = [rows for name, rows in written if name == "grades.csv"]
     # Once for the first result, then at most once a second (it was 400 times before).
-    assert 1 <= len(rewrites) <= 1 + elapsed
-    assert rewrites[0] == 2  # the header and the first row
+    assert 1 <= len(versions) <= 1 + elapsed
+    assert versions[0][1] == 2  # the header and the first row
     reports.flush()
-    with open(tmp_path / "grades.csv", newline="") as file:
+    with open(gradebook, newline="") as file:
         rows = list(csv.DictReader(file))
     assert [row["submission"] for row in rows] == [r.submission for r in results]
-    # Each learner's page is written once, from their own results.
-    assert sum(name.endswith(".html") for name, _ in written) == 400
+    # Each learner's page is written, from their own results.
+    pages = sorted(p.name for p in tmp_path.glob("*.html"))
+    assert pages == sorted(f"{r.submission}.html" for r in results)

@@ -434,8 +434,9 @@ def _uid_processes(uid):
 
 
 @needs_root
+@pytest.mark.parametrize("cgroups", [True, False], ids=["cgroup", "no cgroup"])
 @pytest.mark.parametrize("mode", WALLED)
-def test_no_process_of_the_child_survives_it(mode):
+def test_no_process_of_the_child_survives_it(mode, cgroups):
     code = """
     import os, subprocess
     def daemon():
@@ -448,7 +449,8 @@ def test_no_process_of_the_child_survives_it(mode):
             os._exit(0)
         return 1
     """
-    with child(code, mode=mode) as sub:
+    # Found by its cgroup, else (a host without cgroups) by its pid namespace or its uid.
+    with child(code, mode=mode, cgroups=cgroups) as sub:
         assert sub.daemon() == 1
         uid = sub.submission.uid
         assert len(_uid_processes(uid)) >= 3
