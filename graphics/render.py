@@ -282,8 +282,6 @@ class _Triangles:
 
     corners: np.ndarray  # (3, T) vertex indices, into the clipped vertex list
     face: np.ndarray  # (T,) index of the original face
-    x: np.ndarray  # (3, T) window x of the corners
-    y: np.ndarray  # (3, T) window y of the corners
     inverse_w: np.ndarray  # (3, T) 1 / w of the corners
     depth: np.ndarray  # (3, T) window depth of the corners
     gradients: np.ndarray  # (6, T) what makes a plane over each (see _gradients)
@@ -383,9 +381,7 @@ def _visible(
     corners, parent, x, y = corners[:, front], parent[front], x[:, front], y[:, front]
     z = window[:, 2][corners]
     reach_far = z.max(axis=0, initial=0.0) > 1.0  # triangles reaching past the far plane
-    triangles = _Triangles(
-        corners, parent, x, y, 1.0 / safe_w[corners], z, _gradients(x, y), sources, t
-    )
+    triangles = _Triangles(corners, parent, 1.0 / safe_w[corners], z, _gradients(x, y), sources, t)
 
     # The pixels each triangle covers (no values interpolated: depth is found
     # only where it decides something).
@@ -843,7 +839,8 @@ def _chunk_colours(
     if shading == "phong":
         # A normal is a direction: lighting normalizes it, so its 1 / w
         # factor needs no dividing out.
-        points, normals = over_w[:3] * w, over_w[3:6]
+        points, normals = over_w[:3], over_w[3:6]
+        points *= w
         lit = [light_rows(points, normals, scene.eye, scene.lights, m) for m in materials]
     elif shading == "gouraud":
         lit = [over_w[3 * i : 3 * i + 3] * w for i in range(len(materials))]
