@@ -17,12 +17,19 @@ the pixels shaded and matplotlib's mostly with the triangles:
 Eleven turns each (ours, theirs, ours, ...): a call of ours takes a tenth of
 one of matplotlib's, so on a shared machine a change of load falls on one
 turn of theirs and several of ours; more turns make the median steadier.
+
+The second line of each row gives the page faults of our calls (median and
+range): memory the system hands out afresh costs about 3 us a 4 KiB page
+here, and how much of it a call gets depends on what matplotlib left on the
+heap before it (see docs/benchmarks.md, the fourth and fifth sessions on
+issue 14).
 """
 
 from __future__ import annotations
 
 import io
 import os
+import resource
 
 import matplotlib
 
@@ -80,6 +87,18 @@ def _matplotlib(vertices: np.ndarray, faces: np.ndarray, zoom: float):
     return draw
 
 
+def _counting_faults(call, faults: list[int]):
+    """``call``, recording the page faults (minor: no disk) of each call in ``faults``."""
+
+    def counted():
+        before = resource.getrusage(resource.RUSAGE_SELF).ru_minflt
+        result = call()
+        faults.append(resource.getrusage(resource.RUSAGE_SELF).ru_minflt - before)
+        return result
+
+    return counted
+
+
 def _matplotlib_coverage(vertices: np.ndarray, faces: np.ndarray, zoom: float) -> int:
     """How many pixels of matplotlib's PNG the sphere covers (not white)."""
     image = plt.imread(io.BytesIO(_matplotlib(vertices, faces, zoom)()))
@@ -89,8 +108,10 @@ def _matplotlib_coverage(vertices: np.ndarray, faces: np.ndarray, zoom: float) -
 def run(table) -> None:
     vertices, faces = meshes.uv_sphere(71, 142)  # 19,880 triangles
     for name, distance, zoom in SCENES:
-        ours = _ours(vertices, faces, distance)
+        faults: list[int] = []
+        ours = _counting_faults(_ours(vertices, faces, distance), faults)
         covered = int(np.count_nonzero(ours().any(axis=2)))
+        faults.clear()
         theirs = _matplotlib_coverage(vertices, faces, zoom)
         row = table.compare(
             f"render phong sphere, {name} ({covered / SIZE**2:.0%} of {SIZE}x{SIZE})",
@@ -105,7 +126,8 @@ def run(table) -> None:
         seconds = row.ours
         print(
             f"    ours {seconds * 1e3:.1f} ms = {seconds / len(faces) * 1e6:.2f} us/triangle, "
-            f"{seconds / covered * 1e9:.0f} ns/shaded pixel; load average "
+            f"{seconds / covered * 1e9:.0f} ns/shaded pixel; page faults a call "
+            f"{np.median(faults):.0f} ({min(faults)}-{max(faults)}); load average "
             f"{os.getloadavg()[0]:.1f} after the row (the note's is before it)",
             flush=True,
         )
