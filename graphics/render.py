@@ -805,7 +805,7 @@ def _shade(
         # One channel at a time, through the view of that channel: a scatter
         # by one index array is several times faster than one by two (and by
         # indices of numpy's own index type, not int32).
-        at = chunk.astype(np.intp)
+        at = chunk.astype(np.intp, copy=False)
         for channel in range(3):
             image[:, channel][at] = colour[channel]
         del colour, at  # (before the next chunk's arrays are made)
