@@ -371,7 +371,8 @@ CLONE_NEWUTS = 0x04000000
 CLONE_NEWIPC = 0x08000000
 CLONE_NEWPID = 0x20000000
 CLONE_NEWNET = 0x40000000
-MS_NOSUID, MS_NODEV, MS_NOEXEC, MS_REC, MS_PRIVATE = 2, 4, 8, 1 << 14, 1 << 18
+MS_RDONLY, MS_NOSUID, MS_NODEV, MS_NOEXEC, MS_REMOUNT, MS_BIND = 1, 2, 4, 8, 32, 4096
+MS_REC, MS_PRIVATE = 1 << 14, 1 << 18
 PR_SET_PDEATHSIG = 1
 
 
@@ -600,6 +601,12 @@ def _walled(control, config, fds, program):
         # every place it could write is new: /proc of its own pids, an empty /tmp and home.
         _mount(None, "/", None, MS_REC | MS_PRIVATE)
         _mount("proc", "/proc", "proc", MS_NOSUID | MS_NODEV | MS_NOEXEC)
+        for name in ("sys", "sysrq-trigger", "irq", "bus"):
+            # Read-only, as bubblewrap leaves them (the uid could not write them anyway).
+            path = f"/proc/{name}"
+            if os.path.exists(path):
+                _mount(path, path, None, MS_BIND | MS_REC)
+                _mount(None, path, None, MS_BIND | MS_REMOUNT | MS_RDONLY | MS_REC)
         size = int(config["tmpfs"])
         for path, mode in (("/tmp", "1777"), (config["home"], "0777")):
             _mount("tmpfs", path, "tmpfs", MS_NOSUID | MS_NODEV, f"size={size},mode={mode}")
@@ -610,8 +617,8 @@ def _walled(control, config, fds, program):
             confine.drop_user(uid, uid, False, bounding=True)
             walls.append("uid")
         else:
-            confine.drop_capabilities()
             walls.append("user namespace")
+        confine.drop_capabilities()
         confine.no_new_privs()
         if program is not None:
             confine.load_seccomp(program)

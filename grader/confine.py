@@ -239,21 +239,33 @@ def drop_user(uid, gid, keep_read, bounding=False):
 
 
 def drop_capabilities():
-    """Drop every capability (bounding, effective, permitted, inheritable, ambient), same uid.
+    """Drop every capability (bounding, effective, permitted, inheritable, ambient).
 
-    For a child in a user namespace of its own, whose uid stays the grader's.
+    For a child in a user namespace of its own, whose uid stays the grader's,
+    and after :func:`drop_user` (which leaves the inheritable set as it was).
+    Raises :class:`ConfineError` if any is left.
     """
     libc = _libc()
-    _drop_bounding()
+    if _capabilities()["CapBnd"]:
+        _drop_bounding()
     libc.prctl(PR_CAP_AMBIENT, PR_CAP_AMBIENT_CLEAR_ALL, 0, 0, 0)
     header = _CapHeader(0x20080522, 0)
     data = (_CapData * 2)()
     _check(libc.syscall(SYS_CAPSET, ctypes.byref(header), data), "capset")
+    left = {key: value for key, value in _capabilities().items() if value}
+    if left:
+        raise ConfineError(f"capabilities are left: {left}")
+
+
+def _capabilities():
+    """This process's capability sets, from ``/proc/self/status``: ``{"CapEff": 0, ...}``."""
+    found = {}
     with open("/proc/self/status") as file:
-        status = file.read()
-    for key in ("CapEff:", "CapPrm:", "CapInh:", "CapBnd:"):
-        if int(status.split(key)[1].split()[0], 16):
-            raise ConfineError(f"a capability is left: {key} {status.split(key)[1].split()[0]}")
+        for line in file:
+            key, _, value = line.partition(":")
+            if key in ("CapInh", "CapPrm", "CapEff", "CapBnd", "CapAmb"):
+                found[key] = int(value, 16)
+    return found
 
 
 def no_new_privs():

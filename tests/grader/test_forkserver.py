@@ -226,3 +226,37 @@ def test_a_template_reports_why_it_could_not_start(tmp_path, monkeypatch):
     with pytest.raises(forkserver.TemplateError, match="No permissions to create new namespace"):
         ChildProcess("bubblewrap")
     assert sandbox.Isolation().probe("bubblewrap")[0].startswith("bubblewrap could not start")
+
+
+@pytest.mark.skipif(sandbox.method() != "bubblewrap", reason="bubblewrap cannot run here")
+def test_a_forked_childs_proc_is_its_own_and_its_kernel_knobs_read_only():
+    code = """
+    import os
+    def proc():
+        flags = {n: bool(os.statvfs(f'/proc/{n}').f_flag & os.ST_RDONLY)
+                 for n in ('sys', 'sysrq-trigger') if os.path.exists(f'/proc/{n}')}
+        mine = sorted(int(p) for p in os.listdir('/proc') if p.isdigit())
+        return [flags, mine, os.readlink('/proc/self')]
+    """
+    with child(code, mode="bubblewrap") as sub:
+        flags, mine, me = sub.proc()
+    assert flags["sys"] and all(flags.values())  # sysrq-trigger where the kernel has it
+    # Its init and itself: no process of the template's or the host's.
+    assert mine == [1, 2] and me == "2"
+
+
+@pytest.mark.skipif(sandbox.method() != "bubblewrap", reason="bubblewrap cannot run here")
+def test_a_forked_child_keeps_no_capability_of_its_templates():
+    code = """
+    def capabilities():
+        with open('/proc/self/status') as file:
+            return {k: v.strip() for k, _, v in (line.partition(':') for line in file)
+                    if k.startswith('Cap') or k in ('NoNewPrivs', 'Seccomp')}
+    """
+    with child(code, mode="bubblewrap") as sub:
+        found = sub.capabilities()
+    zero = "0" * 16
+    assert {k: found[k] for k in ("CapInh", "CapPrm", "CapEff", "CapBnd", "CapAmb")} == {
+        k: zero for k in ("CapInh", "CapPrm", "CapEff", "CapBnd", "CapAmb")
+    }
+    assert found["NoNewPrivs"] == "1" and found["Seccomp"] == "2"

@@ -1,6 +1,7 @@
 """The child and its sandbox: calls, cells, limits, restarts, isolation."""
 
 import contextlib
+import json
 import os
 import shutil
 import socket
@@ -533,15 +534,18 @@ def test_the_fallback_without_a_uid_change_asks_for_sandbox_none(monkeypatch):
 
 
 UNPRIVILEGED = """
-import os, sys
+import json, os, sys
+from grader import forkserver
 from grader.sandbox import SandboxSubmission, Limits, method
 from grader.notebook import Cell
 from grader.submission import Recorder
 SOURCE = ("import numpy as np, os\\ndef f():\\n"
-          "    return [float(np.eye(2).sum()), os.path.exists(%r)]")
+          "    caps = [l.split()[1] for l in open('/proc/self/status') if l.startswith('Cap')]\\n"
+          "    return [float(np.eye(2).sum()), os.path.exists(%r), sorted(set(caps))]")
 cells = [Cell(1, SOURCE)]
 sub = SandboxSubmission(cells, limits=Limits(timeout=10))
-print(os.getuid(), method(), Recorder(sub).functions.f())
+answer = Recorder(sub).functions.f()
+print(json.dumps([os.getuid(), method(), answer, sub.walls, len(forkserver.running())]))
 sub.close()
 """
 
@@ -577,7 +581,10 @@ def test_the_sandbox_works_for_an_unprivileged_grader():
     env = {"PATH": "/usr/bin:/bin", "HOME": "/tmp", "PYTHONPATH": f"{project}:{site}"}
     done = subprocess.run(command, env=env, capture_output=True, text=True, timeout=60, cwd="/")
     assert done.returncode == 0, done.stderr
-    assert done.stdout.split(None, 2) == ["65534", "bubblewrap", "[2.0, False]\n"]
+    uid, mode, answer, walls, templates = json.loads(done.stdout)
+    assert (uid, mode, answer) == (65534, "bubblewrap", [2.0, False, ["0" * 16]])
+    # Forked from a template in a user namespace: every capability dropped before the cells.
+    assert {"namespaces", "user namespace", "seccomp"} <= set(walls) and templates == 1
 
 
 @needs_bwrap
