@@ -116,6 +116,41 @@ def _v2_parent() -> tuple[Path, set[str]] | None:
     return None
 
 
+_swept: set[Path] = set()
+
+
+def _sweep(parent: Path) -> None:
+    """Remove the empty groups that grading processes no longer alive left in ``parent``.
+
+    A grading process that is killed (a worker past its budget, a learner's
+    notebook that brought it down) cannot remove its children's groups; they
+    would pile up for as long as the machine runs. Done once per directory and
+    process; a group that still holds a process is left alone.
+    """
+    if parent in _swept:
+        return
+    _swept.add(parent)
+    try:
+        entries = list(os.scandir(parent))
+    except OSError:
+        return
+    for entry in entries:
+        name = entry.name.split("-")
+        if len(name) < 3 or name[0] != "grader" or not name[1].isdigit():
+            continue
+        try:
+            os.kill(int(name[1]), 0)
+            continue  # its grading process is alive (or another now has its pid)
+        except ProcessLookupError:
+            pass
+        except PermissionError:
+            continue
+        try:
+            os.rmdir(entry.path)
+        except OSError:
+            pass
+
+
 @dataclass
 class CGroup:
     """The groups of one child: ``dirs`` maps each controller to its directory."""
@@ -150,6 +185,7 @@ class CGroup:
             for parent, version in candidates:
                 try:
                     if parent not in made:
+                        _sweep(parent)
                         (parent / name).mkdir()
                         made[parent] = parent / name
                 except OSError as exc:

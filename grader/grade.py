@@ -387,6 +387,7 @@ def _grade(job: Job, settings: Settings, deadline: float) -> tuple[str | None, _
         hide=[job.path, *(path for _, path in job.uses), *settings.hide],
         sandbox=settings.sandbox,
         deadline=deadline,
+        ahead=_IN_WORKER,
     )
     try:
         if suite is None:
@@ -481,9 +482,43 @@ def grade_one(
 # -- the pool ----------------------------------------------------------------
 
 
-def _worker_main(connection: Any, suites_env: str | None) -> None:
-    """A worker: grade the jobs it is sent, one at a time, until told to stop."""
+# In a worker of grade_all's pool, each notebook's child is forked while the notebook before
+# is reported (SandboxSubmission's ``ahead``): the worker does not wait for its walls.
+_IN_WORKER = False
+
+
+def _cpus_for(count: int) -> list[int | None]:
+    """The CPU each of ``count`` workers keeps to, or None each where they are more than CPUs.
+
+    A worker and its child hand each call back and forth; on one CPU that is a
+    switch between them, across two a wake-up of an idle CPU each time (costly
+    in a virtual machine). On the course's 2-core machine, two pinned workers
+    graded a notebook in 46.5 ms per core against 54.2 ms unpinned.
+    """
+    try:
+        allowed = sorted(os.sched_getaffinity(0))
+    except (AttributeError, OSError):
+        return [None] * count
+    if count > len(allowed):
+        return [None] * count
+    return list(allowed[:count])
+
+
+def _worker_main(connection: Any, suites_env: str | None, cpu: int | None = None) -> None:
+    """A worker: grade the jobs it is sent, one at a time, until told to stop.
+
+    With ``cpu``, the worker keeps to that CPU, and so do its template and every
+    child forked from it (they inherit it; a learner's code may move itself).
+    """
     import signal
+
+    global _IN_WORKER
+    _IN_WORKER = True
+    if cpu is not None:
+        try:
+            os.sched_setaffinity(0, {cpu})
+        except OSError:
+            pass
 
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # the parent handles Ctrl-C
     if suites_env is not None:
@@ -509,10 +544,10 @@ def _worker_main(connection: Any, suites_env: str | None) -> None:
 
 
 class _Worker:
-    def __init__(self, context: Any) -> None:
+    def __init__(self, context: Any, cpu: int | None = None) -> None:
         parent, child = context.Pipe()
         self.process = context.Process(
-            target=_worker_main, args=(child, os.environ.get("GRADER_SUITES")), daemon=True
+            target=_worker_main, args=(child, os.environ.get("GRADER_SUITES"), cpu), daemon=True
         )
         self.process.start()
         child.close()
@@ -604,20 +639,27 @@ def grade_all(
     pending = list(range(len(jobs)))[::-1]
     workers: list[_Worker] = []
     try:
-        workers = [_Worker(context) for _ in range(min(jobs_count, len(jobs)))]
+        count = min(jobs_count, len(jobs))
+        cpus = _cpus_for(count)
+        workers = [_Worker(context, cpus[slot]) for slot in range(count)]
         for worker in workers:
             worker.wait_ready()
-        while pending or any(w.index is not None for w in workers):
+
+        def hand_out() -> None:
             for worker in workers:
                 if worker.index is None and pending:
                     index = pending.pop()
                     worker.give(index, jobs[index], settings)
+
+        while pending or any(w.index is not None for w in workers):
+            hand_out()
             busy = [w for w in workers if w.index is not None]
             nearest = min(w.deadline for w in busy)
             ready = wait(
                 [w.connection for w in busy] + [w.process.sentinel for w in busy],
                 timeout=max(0.0, nearest - time.monotonic()),
             )
+            arrived: list[tuple[int, SubmissionResult]] = []
             for slot, worker in enumerate(workers):
                 if worker.index is None:
                     continue
@@ -636,7 +678,7 @@ def grade_all(
                             "grader error: the grader's worker died while grading this notebook "
                             f"(exit code {worker.process.exitcode})",
                         )
-                        workers[slot] = worker = _Worker(context).wait_ready().wait_ready()
+                        workers[slot] = worker = _Worker(context, cpus[slot]).wait_ready()
                 elif time.monotonic() >= worker.deadline:
                     result = _error_row(
                         job,
@@ -645,10 +687,15 @@ def grade_all(
                         "judging its answers); not graded",
                     )
                     worker.stop(kill=True)
-                    workers[slot] = worker = _Worker(context).wait_ready()
+                    workers[slot] = worker = _Worker(context, cpus[slot]).wait_ready()
                 if result is not None:
                     worker.index = None
-                    finish(index, result)
+                    arrived.append((index, result))
+            # The next notebooks go out before the reports of these are written, so that
+            # no worker waits while this process writes a learner's pages.
+            hand_out()
+            for index, result in arrived:
+                finish(index, result)
     finally:
         for worker in workers:
             worker.stop(kill=worker.index is not None)

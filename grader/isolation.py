@@ -406,17 +406,12 @@ def bwrap_argv(
     return [*argv, "--", *command]
 
 
-def fallback_config(
-    uid: int, workdir: str, *, hide: Iterable[str] = (), keep_read: bool = False
-) -> dict[str, Any]:
-    """What ``confine.apply`` does for one fallback child (see ``grader/confine.py``)."""
-    parts = interpreter_parts()
-    hidden = _hidden_paths(hide)
-    runtime = str(runtime_dir())
-    roots = [
-        *parts.values(),
+def _fallback_roots() -> list[str]:
+    """What a fallback child may read: the interpreter, the packages, the system's libraries."""
+    return [
+        *interpreter_parts().values(),
         *site_paths(),
-        runtime,
+        str(runtime_dir()),
         "/usr",
         "/lib",
         "/lib64",
@@ -428,10 +423,36 @@ def fallback_config(
         "/dev/urandom",
         "/sys/devices/system/cpu",
     ]
+
+
+def walls_signature(
+    method: str, *, hide: Sequence[str] = (), keep_read: bool = False
+) -> tuple[Any, ...]:
+    """What decides the walls of a child of ``method`` hiding ``hide``, as a tuple.
+
+    Two children with the same signature (and the same :class:`Limits`) get
+    the same walls: under bubblewrap the same filesystem (its masks), in the
+    fallback the same Landlock rules. So a child made for one notebook can
+    serve the next when their signatures are equal (:mod:`grader.proxy`).
+    """
+    if method == "bubblewrap":
+        return _template_key(method, tuple(hide))
+    if method == "fallback":
+        read, listed = _readable_tree(_fallback_roots(), _hidden_paths(hide))
+        return (method, keep_read, tuple(read), tuple(listed))
+    return (method,)
+
+
+def fallback_config(
+    uid: int, workdir: str, *, hide: Iterable[str] = (), keep_read: bool = False
+) -> dict[str, Any]:
+    """What ``confine.apply`` does for one fallback child (see ``grader/confine.py``)."""
+    hidden = _hidden_paths(hide)
+    runtime = str(runtime_dir())
     config: dict[str, Any] = {"uid": uid, "gid": uid, "keep_read": keep_read}
     abi = landlock_abi()
     if abi:
-        read, listed = _readable_tree(roots, hidden)
+        read, listed = _readable_tree(_fallback_roots(), hidden)
         config["landlock"] = {
             "abi": abi,
             "read": read,

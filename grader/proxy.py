@@ -10,6 +10,8 @@ skipped from then on; past the notebook's budget every call fails at once.
 
 from __future__ import annotations
 
+import atexit
+import os
 import time
 from collections.abc import Sequence
 from typing import Any
@@ -75,6 +77,7 @@ class SandboxSubmission(Submission):
         sandbox: str | None = None,
         prestart: bool = True,
         deadline: float | None = None,
+        ahead: bool = False,
     ) -> None:
         super().__init__()
         limits = limits if limits is not None else Limits()
@@ -97,8 +100,22 @@ class SandboxSubmission(Submission):
         self._timed_out: tuple[str | None, str] | None = None
         self._starts = 0
         self.sandbox_error: str | None = None
-        # Started now so that its interpreter and numpy load while pytest collects.
-        self._spare: ChildProcess | None = self._new_child() if prestart else None
+        # With ``ahead``, the child this process forked at the end of the last notebook (its
+        # walls up while that notebook's report went out) is this one's first, if its walls
+        # are the ones this notebook gets; and closing forks one for the next.
+        self._signature = (
+            (
+                self.sandbox,
+                limits,
+                isolation.walls_signature(self.sandbox, hide=self._hide, keep_read=self._keep_read),
+            )
+            if ahead
+            else None
+        )
+        # Started now so that its walls go up while pytest sets the cases up.
+        self._spare: ChildProcess | None = None
+        if prestart:
+            self._spare = _take_ahead(self._signature) or self._new_child()
 
     def _new_child(self) -> ChildProcess:
         return ChildProcess(
@@ -305,3 +322,34 @@ class SandboxSubmission(Submission):
         if self._spare is not None:
             self._spare.kill()
             self._spare = None
+        if self._signature is not None:
+            _put_ahead(self._signature, self._new_child())
+
+
+# One child forked ahead for this process's next notebook: (signature, owner pid, child).
+_AHEAD: list[tuple[Any, int, ChildProcess]] = []
+
+
+def _take_ahead(signature: Any) -> ChildProcess | None:
+    """The child forked ahead, if it was made with ``signature`` here and still runs."""
+    while _AHEAD:
+        made, owner, child = _AHEAD.pop()
+        if owner != os.getpid():
+            continue  # a copy of the process that made it: not ours
+        if signature is not None and made == signature and child.alive():
+            return child
+        child.kill()
+    return None
+
+
+def _put_ahead(signature: Any, child: ChildProcess) -> None:
+    _take_ahead(None)
+    _AHEAD.append((signature, os.getpid(), child))
+
+
+def drop_ahead() -> None:
+    """Kill the child forked ahead for a next notebook, if any (a grading process's end)."""
+    _take_ahead(None)
+
+
+atexit.register(drop_ahead)

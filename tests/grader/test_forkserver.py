@@ -154,8 +154,14 @@ child = ChildProcess(sys.argv[1])
 child.ready(Deadline(60, 60))
 from grader import forkserver
 (template,) = forkserver.running()
-print(template.proc.pid, child.proc.pid, flush=True)
+groups = sorted({str(d) for d in child.cgroup.dirs.values()}) if child.cgroup else []
+print(template.proc.pid, child.proc.pid, " ".join(groups), flush=True)
 time.sleep(60)
+"""
+
+SWEEP = """
+from grader.cgroups import CGroup
+CGroup.create(memory=1 << 30, pids=40).remove()
 """
 
 
@@ -183,12 +189,17 @@ def test_the_template_and_its_children_die_with_their_grading_process(mode):
         start_new_session=True,
     )
     try:
-        template_pid, child_pid = (int(n) for n in owner.stdout.readline().split())
+        template_pid, child_pid, *groups = owner.stdout.readline().split()
         assert not _gone(template_pid, 0.2) and not _gone(child_pid, 0.2)
         owner.kill()
         owner.wait(timeout=10)
         assert _gone(template_pid)
         assert _gone(child_pid)
+        # Its child's groups outlive it (no one removed them), until the next grading
+        # process makes a group beside them.
+        assert all(os.path.isdir(g) for g in groups)
+        subprocess.run([sys.executable, "-c", SWEEP], env=env, check=True, timeout=60)
+        assert not any(os.path.isdir(g) for g in groups)
     finally:
         owner.kill()
         owner.stdout.close()

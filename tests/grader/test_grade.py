@@ -237,3 +237,79 @@ def test_hidden_cases_can_be_withheld_from_the_feedback_but_not_the_json(tmp_pat
 def test_an_unknown_way_to_show_hidden_cases_is_refused(tmp_path):
     with pytest.raises(ValueError, match=r"hidden must be one of show, summary; got 'none'"):
         main([tmp_path], tmp_path / "out", hidden="none", progress=False)
+
+
+FATAL_SUITE = '''
+"""A suite whose case brings down the grading process that runs it, for one answer."""
+import os
+import signal
+
+from grader.plugin import question
+
+NOTEBOOK = "92_fatal"
+
+
+@question("verdict", points=1)
+def test_verdict(submission):
+    if submission.verdict() == "bring the worker down":
+        os.kill(os.getpid(), signal.SIGKILL)  # what a bug in the judge, or the OOM killer, does
+    assert submission.verdict() == "fine"
+'''
+
+
+def test_a_worker_that_dies_costs_its_notebook_and_a_fresh_worker_grades_the_rest(tmp_path):
+    import time
+
+    suites = tmp_path / "suites"
+    suites.mkdir()
+    (suites / "q92_fatal.py").write_text(FATAL_SUITE)
+    for name, verdict in (("ann", "fine"), ("bo", "bring the worker down"), ("cy", "fine")):
+        source = f"def verdict():\n    return {verdict!r}"
+        write(tmp_path / "subs" / name / "92_fatal.ipynb", source)
+    start = time.monotonic()
+    results = main(
+        [tmp_path / "subs"], tmp_path / "out", suites_dir=str(suites), jobs=1, progress=False
+    )
+    took = time.monotonic() - start
+    by_name = {r.submission: r for r in results}
+    assert by_name["bo"].error.startswith("grader error: the grader's worker died")
+    assert (by_name["ann"].total, by_name["cy"].total) == (1.0, 1.0)
+    # The replacement worker grades at once (it used to wait 120 s for a second "ready").
+    assert took < 60
+
+
+WHERE_SUITE = '''
+"""A suite that shows, in its failure's message, which CPUs the learner's process may use."""
+from grader.plugin import question
+
+NOTEBOOK = "93_where"
+
+
+@question("where", points=1)
+def test_where(submission):
+    raise AssertionError(f"cpus {submission.where()}")
+'''
+
+
+def test_each_worker_and_its_learners_processes_keep_to_a_cpu_of_their_own(tmp_path):
+    import os
+
+    allowed = sorted(os.sched_getaffinity(0))
+    suites = tmp_path / "suites"
+    suites.mkdir()
+    (suites / "q93_where.py").write_text(WHERE_SUITE)
+    for i in range(6):
+        write(
+            tmp_path / "subs" / f"l{i}" / "93_where.ipynb",
+            "import os\ndef where():\n    return sorted(os.sched_getaffinity(0))",
+        )
+    jobs = min(len(allowed), 2)
+    results = main(
+        [tmp_path / "subs"], tmp_path / "out", suites_dir=str(suites), jobs=jobs, progress=False
+    )
+    seen = {r.question("where").cases[0].message.split("cpus ")[1] for r in results}
+    # Every learner's process ran on one CPU, and with two workers, not all on the same one.
+    assert all(len(json.loads(got)) == 1 for got in seen)
+    assert {json.loads(got)[0] for got in seen} <= set(allowed)
+    if jobs == 2:
+        assert len(seen) == 2

@@ -592,3 +592,22 @@ def test_a_white_texture_leaves_a_phong_image_unchanged_over_many_pixels():
     assert np.count_nonzero(plain.any(axis=2)) > 8192
     assert plain.max() < 1.0  # nothing clipped, so the split changes only rounding
     np.testing.assert_allclose(white, plain, atol=1e-12)
+
+
+def test_a_render_of_one_fragment_shades_it_as_a_render_of_many_does():
+    # One visible fragment takes render's path for fragments in any order (it makes no runs);
+    # beside a second triangle the same fragment takes the path of fragments in runs.
+    width = height = 8
+    centre = np.array([2 * 3 / width - 1, 1 - 2 * 3 / height])  # pixel (3, 3) in NDC
+    small = np.array([[-0.05, -0.04, 0.0], [0.05, -0.03, 0.1], [0.0, 0.05, -0.1]])
+    small[:, :2] += centre
+    big = np.array([[0.3, -0.9, 0.0], [0.9, -0.9, 0.0], [0.6, -0.3, 0.2]])
+    light = Light([0.5, 1.0, 2.0])
+    kwargs = dict(**camera_kwargs(width, height, EYE4, EYE4), lights=light, material=Material())
+    face, _ = face_buffer(small, [[0, 1, 2]], **camera_kwargs(width, height, EYE4, EYE4))
+    assert (face >= 0).sum() == 1 and face[3, 3] == 0
+    alone = render(small, [[0, 1, 2]], **kwargs)
+    both = render(np.vstack([small, big]), [[0, 1, 2], [3, 4, 5]], **kwargs)
+    assert alone[3, 3].max() > 0  # lit, not background
+    np.testing.assert_array_equal(alone[3, 3], both[3, 3])
+    assert (alone.reshape(-1, 3).any(axis=1)).sum() == 1
