@@ -423,10 +423,18 @@ def _template(config):
     libc, _ = _libc()
     libc.prctl(PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0)
     if config.get("namespaces"):
-        # A child's pid 1 is forked by a process that then ends: it stays the template's.
-        # (Without namespaces a child is forked directly, and what a learner's process
-        # leaves behind goes to init, as from a freshly started child.)
+        # A child made by a first fork that then ends (_fork_twice) stays the template's.
         libc.prctl(confine.PR_SET_CHILD_SUBREAPER, 1, 0, 0, 0)
+    # Each child's pid namespace is made by unsharing it here, forking, and coming back to
+    # this one (so that the next unshare makes a fresh one again), where the template may
+    # come back: not in a user namespace nested below its pid namespace's (bubblewrap's
+    # --disable-userns), where a first fork unshares and forks the child instead.
+    own_pids = None
+    if config.get("namespaces"):
+        own_pids = os.open("/proc/self/ns/pid", os.O_RDONLY)
+        if not _can_return(own_pids):
+            os.close(own_pids)
+            own_pids = None
     program = None
     if config.get("seccomp"):
         with open(config["seccomp"], "rb") as file:
@@ -450,7 +458,7 @@ def _template(config):
         try:
             request = json.loads(data)
             if request["op"] == "fork":
-                pid = _fork(control, request["config"], fds, program)
+                pid = _fork(control, request["config"], fds, program, own_pids)
                 tracked.add(pid)
                 pidfd = os.pidfd_open(pid)
                 try:
@@ -479,25 +487,8 @@ def _template(config):
                 os.close(fd)
 
 
-def _reap_untracked():
-    """Reap what is left of earlier children (a fallback learner's orphans): none is tracked."""
-    while True:
-        try:
-            pid, _ = os.waitpid(-1, os.WNOHANG)
-        except ChildProcessError:
-            return
-        if pid == 0:
-            return
-
-
-def _fork(control, config, fds, program):
-    """Fork one child; return its pid (in a pid namespace of its own under bubblewrap)."""
-    namespaces = bool(config.get("namespaces"))
-    if not namespaces:
-        pid = os.fork()
-        if pid == 0:
-            _become(control, config, fds, program)
-        return pid
+def _fork_twice(control, config, fds, program):
+    """A first fork unshares the pid namespace, forks the child (its pid 1) and ends."""
     read_end, write_end = os.pipe()
     first = os.fork()
     if first == 0:
@@ -505,8 +496,7 @@ def _fork(control, config, fds, program):
         try:
             os.close(read_end)
             libc, _ = _libc()
-            flags = CLONE_NEWNS | CLONE_NEWUTS | CLONE_NEWIPC | CLONE_NEWPID | CLONE_NEWNET
-            _call(libc.unshare(flags), "unshare")
+            _call(libc.unshare(CLONE_NEWPID), "unshare (pid)")
             pid = os.fork()
             if pid == 0:
                 os.close(write_end)
@@ -524,6 +514,52 @@ def _fork(control, config, fds, program):
     if not text:
         raise RuntimeError("the child could not be made (unshare failed)")
     return int(text)
+
+
+def _reap_untracked():
+    """Reap what is left of earlier children (a fallback learner's orphans): none is tracked."""
+    while True:
+        try:
+            pid, _ = os.waitpid(-1, os.WNOHANG)
+        except ChildProcessError:
+            return
+        if pid == 0:
+            return
+
+
+def _can_return(own_pids):
+    """Whether this process can unshare a pid namespace and come back (tried in a fork)."""
+    probe = os.fork()
+    if probe == 0:
+        libc, _ = _libc()
+        ok = libc.unshare(CLONE_NEWPID) == 0 and libc.setns(own_pids, CLONE_NEWPID) == 0
+        os._exit(0 if ok else 1)
+    _, status = os.waitpid(probe, 0)
+    return os.waitstatus_to_exitcode(status) == 0
+
+
+def _fork(control, config, fds, program, own_pids):
+    """Fork one child; return its pid (pid 1 of a pid namespace of its own under bubblewrap)."""
+    if not config.get("namespaces"):
+        pid = os.fork()
+        if pid == 0:
+            _become(control, config, fds, program)
+        return pid
+    libc, _ = _libc()
+    if own_pids is None:
+        return _fork_twice(control, config, fds, program)
+    _call(libc.unshare(CLONE_NEWPID), "unshare (pid)")
+    try:
+        pid = os.fork()
+        if pid == 0:
+            _become(control, config, fds, program)
+    finally:
+        if libc.setns(own_pids, CLONE_NEWPID) < 0:
+            # Its next child would share a pid namespace: this template ends, and the
+            # grader starts another.
+            os.write(2, b"the template could not return to its pid namespace\n")
+            os._exit(75)
+    return pid
 
 
 def _init(child):
@@ -596,9 +632,12 @@ def _walled(control, config, fds, program):
         )
     walls = []
     if config.get("namespaces"):
-        # This process is pid 1 of fresh pid, mount, network, ipc and uts namespaces; the
-        # template's own filesystem view (bubblewrap's) is copied and made private, then
-        # every place it could write is new: /proc of its own pids, an empty /tmp and home.
+        # This process is pid 1 of a fresh pid namespace; now fresh mount, network, ipc and
+        # uts ones too. The template's own filesystem view (bubblewrap's) is copied and made
+        # private, then every place it could write is new: /proc of its own pids, an empty
+        # /tmp and home.
+        libc, _ = _libc()
+        _call(libc.unshare(CLONE_NEWNS | CLONE_NEWUTS | CLONE_NEWIPC | CLONE_NEWNET), "unshare")
         _mount(None, "/", None, MS_REC | MS_PRIVATE)
         _mount("proc", "/proc", "proc", MS_NOSUID | MS_NODEV | MS_NOEXEC)
         for name in ("sys", "sysrq-trigger", "irq", "bus"):

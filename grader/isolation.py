@@ -128,6 +128,12 @@ def runtime_dir() -> Path:
 
 def site_paths() -> list[str]:
     """Where numpy (and the rest of the environment's packages) live."""
+    return list(_site_paths())
+
+
+# What follows is worked out once per process: the interpreter and the packages do not move.
+@functools.cache
+def _site_paths() -> tuple[str, ...]:
     import numpy
 
     paths = [str(Path(numpy.__file__).resolve().parent.parent)]
@@ -135,7 +141,7 @@ def site_paths() -> list[str]:
     for extra in (purelib,):
         if extra and Path(extra).is_dir() and str(Path(extra).resolve()) not in paths:
             paths.append(str(Path(extra).resolve()))
-    return paths
+    return tuple(paths)
 
 
 def interpreter() -> tuple[str, str]:
@@ -145,6 +151,11 @@ def interpreter() -> tuple[str, str]:
 
 def interpreter_parts() -> dict[str, str]:
     """What of the interpreter's prefix the child needs: binary, libpython, standard library."""
+    return dict(_interpreter_parts())
+
+
+@functools.cache
+def _interpreter_parts() -> dict[str, str]:
     executable, prefix = interpreter()
     version = f"python{sys.version_info[0]}.{sys.version_info[1]}"
     parts = {"bin": executable, "stdlib": os.path.join(prefix, "lib", version)}
@@ -163,6 +174,11 @@ def interpreter_parts() -> dict[str, str]:
 
 def _package_dirs() -> list[str]:
     """Where ``graphics`` and ``grader`` are installed: never visible to the child."""
+    return list(_package_dirs_once())
+
+
+@functools.cache
+def _package_dirs_once() -> tuple[str, ...]:
     import importlib.util
 
     dirs = []
@@ -173,7 +189,7 @@ def _package_dirs() -> list[str]:
             spec = None
         for location in (spec.submodule_search_locations or []) if spec else []:
             dirs.append(os.path.realpath(location))
-    return dirs
+    return tuple(dirs)
 
 
 def _under(path: str, root: str) -> bool:
@@ -633,7 +649,13 @@ class Forking:
 
 
 def _template_key(method: str, hide: tuple[str, ...]) -> tuple[Any, ...]:
-    return _key_of(method, hide, shutil.which("bwrap") if method == "bubblewrap" else None)
+    if method != "bubblewrap":
+        return _key_of(method, (), None)
+    # Only a hidden path inside what bubblewrap binds in makes a mask; the rest (a
+    # submission's own path, as a rule) change nothing, and the key is worked out once.
+    sources = [*interpreter_parts().values(), *site_paths(), "/usr"]
+    masked = tuple(h for h in _hidden_paths(hide) if any(_under(h, s) for s in sources))
+    return _key_of(method, masked, shutil.which("bwrap"))
 
 
 @functools.lru_cache(maxsize=64)
