@@ -9,6 +9,7 @@ what goes wrong is one of the exceptions below, which the proxy
 
 from __future__ import annotations
 
+import atexit
 import os
 import select
 import shutil
@@ -152,6 +153,7 @@ class ChildProcess:
         keep_read: bool = False,
         forked: bool | None = None,
     ) -> None:
+        finish_killed()
         limits = limits if limits is not None else Limits()
         self.method = method
         self.limits = limits
@@ -316,8 +318,24 @@ class ChildProcess:
     def alive(self) -> bool:
         return self.proc.poll() is None
 
-    def kill(self) -> None:
-        """Kill the child and everything it started; idempotent."""
+    def kill(self, *, wait: bool = True) -> None:
+        """Kill the child and everything it started; idempotent.
+
+        With ``wait=False`` the signals go out now and the rest (waiting for
+        the processes to end, removing the cgroup and the working directory)
+        is done by the next :func:`finish_killed` of this process, so that a
+        grading worker does not wait for the kernel to take a child down. Not
+        for a fallback child without a cgroup, whose escaped processes are
+        found by their uid only once it ended.
+        """
+        self._signal()
+        held = self.cgroup is not None and bool(self.cgroup.dirs)
+        if not wait and (held or self.method != "fallback"):
+            _KILLED.append(self)
+            return
+        self._finish_kill()
+
+    def _signal(self) -> None:
         if self.proc.poll() is None:
             try:
                 os.killpg(self.proc.pid, signal.SIGKILL)
@@ -329,6 +347,8 @@ class ChildProcess:
                 pass
         if self.cgroup is not None:
             self.cgroup.kill()
+
+    def _finish_kill(self) -> None:
         try:
             # Reaped first, so that the search by uid below does not find it dying.
             self.proc.wait(timeout=10)
@@ -402,3 +422,18 @@ class ChildProcess:
             return self.stderr.read(limit).decode("utf-8", "replace").strip()
         except (OSError, ValueError):
             return ""
+
+
+# Children killed without waiting (ChildProcess.kill(wait=False)), to be finished.
+_KILLED: list[ChildProcess] = []
+
+
+def finish_killed(*, block: bool = False) -> None:
+    """Finish the kills of children that have ended (with ``block``, of all of them)."""
+    for child in list(_KILLED):
+        if block or child.proc.poll() is not None or len(_KILLED) > 4:
+            _KILLED.remove(child)
+            child._finish_kill()
+
+
+atexit.register(finish_killed, block=True)

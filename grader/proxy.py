@@ -318,6 +318,11 @@ class SandboxSubmission(Submission):
             self._child = None
 
     def close(self) -> None:
+        if self._signature is not None and self._child is not None:
+            # A grading worker goes on to the next notebook while the kernel takes this
+            # child down (the signals are sent now; see ChildProcess.kill).
+            self._child.kill(wait=False)
+            self._child = None
         self._drop_child()
         if self._spare is not None:
             self._spare.kill()

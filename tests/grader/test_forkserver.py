@@ -271,3 +271,20 @@ def test_a_forked_child_keeps_no_capability_of_its_templates():
         k: zero for k in ("CapInh", "CapPrm", "CapEff", "CapBnd", "CapAmb")
     }
     assert found["NoNewPrivs"] == "1" and found["Seccomp"] == "2"
+
+
+@pytest.mark.parametrize("mode", WALLED)
+def test_a_child_killed_without_waiting_dies_at_once_and_is_cleaned_up_by_the_next(mode):
+    keep_read = mode == "fallback" and isolation.HOST.fallback_needs()[1]
+    first = ChildProcess(mode, keep_read=keep_read)
+    first.ready(Deadline(60, 60))
+    pid, workdir = first.proc.pid, first.workdir
+    groups = sorted({str(d) for d in first.cgroup.dirs.values()}) if first.cgroup else []
+    first.kill(wait=False)
+    assert _gone(pid)  # the signals went out at once
+    second = ChildProcess(mode, keep_read=keep_read)  # finishes what the kill left
+    try:
+        assert not any(os.path.isdir(g) for g in groups)
+        assert workdir is None or not os.path.exists(workdir)
+    finally:
+        second.kill()
