@@ -197,20 +197,7 @@ class ChildProcess:
     def _popen(self, cmd: Command) -> subprocess.Popen[bytes]:
         """A fresh interpreter behind the mode's walls (where no template can be used)."""
         argv = self.cgroup.wrap(cmd.argv) if self.cgroup is not None else cmd.argv
-        try:
-            return subprocess.Popen(
-                argv,
-                stdin=subprocess.PIPE,
-                stdout=subprocess.PIPE,
-                stderr=self.stderr,
-                cwd=cmd.cwd,
-                env=cmd.env,
-                start_new_session=True,
-                close_fds=True,
-                pass_fds=cmd.pass_fds,
-            )
-        finally:
-            cmd.close()
+        return cmd.popen(subprocess.PIPE, subprocess.PIPE, self.stderr, argv)
 
     def _fork(self, spec: Forking) -> forkserver.ForkedProcess:
         """A child forked from this process's template of its kind (``grader.forkserver``)."""

@@ -72,22 +72,11 @@ class Template:
         # One request and its answer at a time, whichever thread asks.
         self._lock = threading.Lock()
         self.stderr = tempfile.TemporaryFile()
-        cmd = forking.template(theirs.fileno())
         try:
-            self.proc = subprocess.Popen(
-                cmd.argv,
-                stdin=subprocess.DEVNULL,
-                stdout=subprocess.DEVNULL,
-                stderr=self.stderr,
-                cwd=cmd.cwd,
-                env=cmd.env,
-                start_new_session=True,
-                close_fds=True,
-                pass_fds=cmd.pass_fds,
-            )
+            cmd = forking.template(theirs.fileno())
+            self.proc = cmd.popen(subprocess.DEVNULL, subprocess.DEVNULL, self.stderr)
         finally:
             theirs.close()
-            cmd.close()
 
     def alive(self) -> bool:
         return self.proc.poll() is None

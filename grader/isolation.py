@@ -17,6 +17,7 @@ import itertools
 import json
 import os
 import shutil
+import subprocess
 import sys
 import sysconfig
 import tempfile
@@ -532,6 +533,26 @@ class Command:
     missing: dict[str, str] = field(default_factory=dict)
     closing: list[Any] = field(default_factory=list)
 
+    def popen(self, stdin: Any, stdout: Any, stderr: Any, argv: list[str] | None = None) -> Any:
+        """Start it (``argv`` instead of its own, say wrapped), in a session of its own.
+
+        Closes this process's ends of what it passes, whether or not it started.
+        """
+        try:
+            return subprocess.Popen(
+                argv if argv is not None else self.argv,
+                stdin=stdin,
+                stdout=stdout,
+                stderr=stderr,
+                cwd=self.cwd,
+                env=self.env,
+                start_new_session=True,
+                close_fds=True,
+                pass_fds=self.pass_fds,
+            )
+        finally:
+            self.close()
+
     def close(self) -> None:
         for item in self.closing:
             if isinstance(item, int):
@@ -539,6 +560,32 @@ class Command:
             else:
                 item.close()
         self.closing = []
+
+
+def _working_dir(
+    method: str,
+    config: dict[str, Any],
+    missing: dict[str, str],
+    *,
+    hide: Sequence[str],
+    keep_read: bool,
+) -> tuple[str, int | None]:
+    """A child's fresh working directory without bubblewrap, and in the fallback its uid.
+
+    Sets ``config``'s ``cwd`` (and ``confine``, in the fallback), and notes in
+    ``missing`` a wall this host lacks.
+    """
+    workdir = tempfile.mkdtemp(prefix="grader-work-")
+    config["cwd"] = workdir
+    uid = None
+    if method == "fallback":
+        uid = child_uid()
+        os.chown(workdir, uid, uid)
+        os.chmod(workdir, 0o700)
+        config["confine"] = fallback_config(uid, workdir, hide=hide, keep_read=keep_read)
+        if "landlock" not in config["confine"]:
+            missing["landlock"] = "the kernel has no Landlock"
+    return workdir, uid
 
 
 def command(
@@ -595,15 +642,7 @@ def command(
         env = dict(CHILD_ENV)
         cwd = "/"
     else:
-        workdir = tempfile.mkdtemp(prefix="grader-work-")
-        config["cwd"] = workdir
-        if method == "fallback":
-            uid = child_uid()
-            os.chown(workdir, uid, uid)
-            os.chmod(workdir, 0o700)
-            config["confine"] = fallback_config(uid, workdir, hide=hide, keep_read=keep_read)
-            if "landlock" not in config["confine"]:
-                missing["landlock"] = "the kernel has no Landlock"
+        workdir, uid = _working_dir(method, config, missing, hide=hide, keep_read=keep_read)
         argv = [
             interpreter()[0],
             "-I",
@@ -689,15 +728,8 @@ def forking(
             uid=uid,
         )
     else:
-        workdir = tempfile.mkdtemp(prefix="grader-work-")
-        config.update(paths=site_paths(), cwd=workdir)
-        if method == "fallback":
-            uid = child_uid()
-            os.chown(workdir, uid, uid)
-            os.chmod(workdir, 0o700)
-            config["confine"] = fallback_config(uid, workdir, hide=hide, keep_read=keep_read)
-            if "landlock" not in config["confine"]:
-                missing["landlock"] = "the kernel has no Landlock"
+        config["paths"] = site_paths()
+        workdir, uid = _working_dir(method, config, missing, hide=hide, keep_read=keep_read)
     key = _template_key(method, hide)
     return Forking(method, key, config, hide, uid, workdir, [], missing)
 
