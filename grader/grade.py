@@ -724,6 +724,7 @@ class Reports:
         hidden: str = "show",
         suites_dir: str | None = None,
         ids: dict[str, str] | None = None,
+        background: bool = False,
     ) -> None:
         self.out, self.hidden, self.suites_dir = out, hidden, suites_dir
         self.ids = ids
@@ -742,10 +743,19 @@ class Reports:
 
         # grades.csv is rewritten as results come in; earlier rows are not worked out again.
         self.gradebook = csv_report.Gradebook(ids)
+        # With ``background``, the class report's similarity is worked out as rows come in,
+        # by a process of its own (grader.similarity.InBackground).
+        self.similar: Any = None
+        if background:
+            from grader import similarity
+
+            self.similar = similarity.InBackground(suites_dir)
 
     def add(self, index: int, result: SubmissionResult) -> None:
         self.done[index] = result
         self.gradebook.add(index, result)
+        if self.similar is not None and result.error is None:
+            self.similar.add(index, result.submission, result.notebook, str(self.jobs[index].path))
         self._unwritten = True
         if time.monotonic() >= self._next_write:
             self.write_csv()
@@ -802,8 +812,12 @@ class Reports:
         from grader.report import klass
 
         results = self.finished()
-        files = {id(self.done[i]): self.jobs[i].path for i in self.done}
-        similar = similarity.find(results, suites_dir=self.suites_dir, paths=files)
+        similar = None
+        if self.similar is not None:
+            similar, self.similar = self.similar.flagged(), None
+        if similar is None:
+            files = {id(self.done[i]): self.jobs[i].path for i in self.done}
+            similar = similarity.find(results, suites_dir=self.suites_dir, paths=files)
         data = klass.summary(results, similar)
         if self.ids is not None:
             found = {job.submission for job in self.jobs}
@@ -813,6 +827,12 @@ class Reports:
             }
         data["skipped"] = list(self.skipped)
         klass.write(data, self.out)
+
+    def close(self) -> None:
+        """Stop the background similarity process, if one is left."""
+        if self.similar is not None:
+            self.similar.close()
+            self.similar = None
 
     def write_learner(self, learner: str) -> None:
         from grader.report import html as html_report
@@ -987,25 +1007,30 @@ def main(
             secret_file=None if secret_file is None else str(secret_file),
         )
         out.mkdir(parents=True, exist_ok=True)
-        reports = Reports(out, batch, hidden=hidden, suites_dir=suites_dir, ids=ids)
+        reports = Reports(
+            out, batch, hidden=hidden, suites_dir=suites_dir, ids=ids, background=True
+        )
         reports.skipped = [s for archive in unpacked for s in archive.skipped]
         reports.write_csv()
         try:
-            if scheduler is not None:
-                from grader.cluster import grade_on_cluster
+            try:
+                if scheduler is not None:
+                    from grader.cluster import grade_on_cluster
 
-                grade_on_cluster(
-                    batch, settings, scheduler, on_result=reports.add, progress=progress
-                )
-            else:
-                grade_all(
-                    batch, settings, jobs_count=jobs, progress=progress, on_result=reports.add
-                )
+                    grade_on_cluster(
+                        batch, settings, scheduler, on_result=reports.add, progress=progress
+                    )
+                else:
+                    grade_all(
+                        batch, settings, jobs_count=jobs, progress=progress, on_result=reports.add
+                    )
+            finally:
+                # Whatever was graded is in grades.csv, even if the batch was interrupted.
+                reports.flush()
+            results = reports.finished()
+            reports.write_class(batch)
         finally:
-            # Whatever was graded is in grades.csv, even if the batch was interrupted.
-            reports.flush()
-        results = reports.finished()
-        reports.write_class(batch)
+            reports.close()
         if lms:
             reports.write_lms()
         return results

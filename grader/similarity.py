@@ -211,6 +211,94 @@ def _covered(fingerprint: Any, hashes: set[int]) -> int:
     return int(np.sum(ends - starts))
 
 
+class Collector:
+    """The class's graded functions, gathered a notebook at a time; :meth:`flagged` at the end.
+
+    ``add`` reads one graded notebook's functions (and fingerprints them), so
+    that the work can be done as results come in; the order of the adds does not
+    matter, only each one's ``index`` (its row in the batch), and a learner's
+    later row of the same notebook wins as in :func:`find`.
+    """
+
+    def __init__(self, suites_dir: str | None = None) -> None:
+        from grader.suites import find_suites
+
+        self.suites = find_suites(suites_dir)
+        # notebook -> row index -> (learner, their graded functions)
+        self._code: dict[str, dict[int, tuple[str, dict[str, str]]]] = defaultdict(dict)
+
+    def add(self, index: int, submission: str, notebook: str | None, path: str | None) -> None:
+        """Gather one graded notebook (a row without an error)."""
+        suite = self.suites.get(notebook) if notebook is not None else None
+        if suite is None or not path:
+            return
+        functions = learner_functions(path, set(suite.questions))
+        self._code[suite.notebook][index] = (submission, functions)
+        if functions:
+            _fingerprint(_joined(functions))
+
+    def flagged(self) -> dict[str, Any]:
+        """Flagged pairs and copies of the reference, as :func:`find` returns them."""
+        pairs: list[dict[str, Any]] = []
+        copies: list[dict[str, Any]] = []
+        for notebook, rows in sorted(self._code.items()):
+            suite = self.suites[notebook]
+            names = set(suite.questions)
+            code = dict(rows[i] for i in sorted(rows))
+            prints = {
+                learner: _fingerprint(_joined(functions))
+                for learner, functions in code.items()
+                if functions
+            }
+            counts = Counter(h for fp in prints.values() for h in fp.hashes)
+            common = {h for h, n in counts.items() if n > common_limit(len(prints))}
+            reference = reference_functions(suite.reference_modules, names)
+            reference_print = _fingerprint(_joined(reference))
+            for a, b in _candidates(prints, common):
+                share_a, shared_a = _own_share(prints[a], prints[b].hashes, common)
+                share_b, shared_b = _own_share(prints[b], prints[a].hashes, common)
+                if min(share_a, share_b) >= THRESHOLD and min(shared_a, shared_b) >= MIN_SHARED:
+                    pairs.append(
+                        {
+                            "notebook": notebook,
+                            "a": a,
+                            "b": b,
+                            "similarity": min(share_a, share_b),
+                            "functions": _side_by_side(code[a], code[b]),
+                        }
+                    )
+            for learner, fingerprint in sorted(prints.items()):
+                share, shared = _own_share(fingerprint, reference_print.hashes, common)
+                if share >= THRESHOLD and shared >= MIN_SHARED:
+                    copies.append(
+                        {
+                            "notebook": notebook,
+                            "submission": learner,
+                            "similarity": share,
+                            "functions": [
+                                {**f, "reference": f"{suite.reference_modules[0]}.{f['function']}"}
+                                for f in _side_by_side(code[learner], reference)
+                            ]
+                            if suite.reference_modules
+                            else [],
+                        }
+                    )
+        return {
+            "method": (
+                f"copydetect winnowing (k = {K}, window {WINDOW}); fingerprints shared by more "
+                f"than max(3, a tenth of the class) learners are boilerplate; flagged when the "
+                f"rest shared covers at least {THRESHOLD:.0%} of each one's own code and at "
+                f"least {MIN_SHARED} characters of it."
+            ),
+            "pairs": pairs,
+            "reference": copies,
+        }
+
+
+def _joined(functions: dict[str, str]) -> str:
+    return "\n\n".join(functions[n] for n in sorted(functions))
+
+
 def find(
     results: Sequence[SubmissionResult],
     suites_dir: str | None = None,
@@ -223,68 +311,97 @@ def find(
     sentence naming the rule and the threshold), ``pairs`` and ``reference``;
     each flagged entry lists the functions side by side.
     """
-    from grader.suites import find_suites
+    collector = Collector(suites_dir)
+    where = paths or {}
+    for index, result in enumerate(results):
+        if result.error is None:
+            collector.add(
+                index, result.submission, result.notebook, where.get(id(result), result.path)
+            )
+    return collector.flagged()
 
-    suites = find_suites(suites_dir)
-    by_notebook: dict[str, list[SubmissionResult]] = defaultdict(list)
-    for result in results:
-        if result.notebook in suites and result.path and result.error is None:
-            by_notebook[result.notebook].append(result)
-    pairs: list[dict[str, Any]] = []
-    copies: list[dict[str, Any]] = []
-    for notebook, rows in sorted(by_notebook.items()):
-        suite = suites[notebook]
-        names = set(suite.questions)
-        where = paths or {}
-        code = {r.submission: learner_functions(where.get(id(r), r.path), names) for r in rows}
-        prints = {
-            learner: _fingerprint("\n\n".join(functions[n] for n in sorted(functions)))
-            for learner, functions in code.items()
-            if functions
-        }
-        counts = Counter(h for fp in prints.values() for h in fp.hashes)
-        common = {h for h, n in counts.items() if n > common_limit(len(prints))}
-        reference = reference_functions(suite.reference_modules, names)
-        reference_print = _fingerprint("\n\n".join(reference[n] for n in sorted(reference)))
-        for a, b in _candidates(prints, common):
-            share_a, shared_a = _own_share(prints[a], prints[b].hashes, common)
-            share_b, shared_b = _own_share(prints[b], prints[a].hashes, common)
-            if min(share_a, share_b) >= THRESHOLD and min(shared_a, shared_b) >= MIN_SHARED:
-                pairs.append(
-                    {
-                        "notebook": notebook,
-                        "a": a,
-                        "b": b,
-                        "similarity": min(share_a, share_b),
-                        "functions": _side_by_side(code[a], code[b]),
-                    }
-                )
-        for learner, fingerprint in sorted(prints.items()):
-            share, shared = _own_share(fingerprint, reference_print.hashes, common)
-            if share >= THRESHOLD and shared >= MIN_SHARED:
-                copies.append(
-                    {
-                        "notebook": notebook,
-                        "submission": learner,
-                        "similarity": share,
-                        "functions": [
-                            {**f, "reference": f"{suite.reference_modules[0]}.{f['function']}"}
-                            for f in _side_by_side(code[learner], reference)
-                        ]
-                        if suite.reference_modules
-                        else [],
-                    }
-                )
-    return {
-        "method": (
-            f"copydetect winnowing (k = {K}, window {WINDOW}); fingerprints shared by more than "
-            f"max(3, a tenth of the class) learners are boilerplate; flagged when the rest "
-            f"shared covers at least {THRESHOLD:.0%} of each one's own code and at least "
-            f"{MIN_SHARED} characters of it."
-        ),
-        "pairs": pairs,
-        "reference": copies,
-    }
+
+class InBackground:
+    """A :class:`Collector` in a process of its own, at the lowest priority, fed as rows come in.
+
+    The class report's similarity costs a large class most of a second after
+    its last notebook: copydetect's import alone brings matplotlib and IPython
+    (0.6 s), and every graded notebook is read again (about 1 ms each). In a
+    process of its own at ``nice`` 19, that work fills the moments the grading
+    leaves a CPU idle. :meth:`flagged` returns what :func:`find` would, or
+    None when the process failed (the caller then does the work itself).
+    """
+
+    def __init__(self, suites_dir: str | None = None) -> None:
+        import multiprocessing
+
+        context = multiprocessing.get_context("spawn")
+        self._queue = context.Queue()
+        # Whatever is still queued when this process ends is not waited for.
+        self._queue.cancel_join_thread()
+        receive, send = context.Pipe(duplex=False)
+        self._process = context.Process(
+            target=_collect_in_background, args=(self._queue, send, suites_dir), daemon=True
+        )
+        self._process.start()
+        send.close()
+        self._receive = receive
+
+    @property
+    def pid(self) -> int | None:
+        """The process's pid."""
+        return self._process.pid
+
+    def add(self, index: int, submission: str, notebook: str | None, path: str | None) -> None:
+        """Queue one graded notebook (:meth:`Collector.add`); never waits."""
+        self._queue.put((index, submission, notebook, path))
+
+    def flagged(self) -> dict[str, Any] | None:
+        """Wait for the process's :meth:`Collector.flagged`; None if it failed."""
+        from multiprocessing.connection import wait
+
+        answer = None
+        try:
+            self._queue.put(None)
+            wait([self._receive, self._process.sentinel])
+            if self._receive.poll():
+                kind, value = self._receive.recv()
+                answer = value if kind == "flagged" else None
+        except (EOFError, OSError):
+            answer = None
+        finally:
+            self.close()
+        return answer
+
+    def close(self) -> None:
+        """Stop the process (at once: nothing of it is kept)."""
+        if self._process.is_alive():
+            self._process.kill()
+        self._process.join(timeout=10)
+        self._receive.close()
+        self._queue.close()
+
+
+def _collect_in_background(queue: Any, send: Any, suites_dir: str | None) -> None:
+    import os
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # the grading process handles Ctrl-C
+    try:
+        # Only the time no other process wants: a grading worker that wakes takes the CPU at
+        # once (SCHED_IDLE), where a niced process would still hold it until its slice ends.
+        os.sched_setscheduler(0, os.SCHED_IDLE, os.sched_param(0))
+    except (AttributeError, OSError):
+        os.nice(19)
+    try:
+        collector = Collector(suites_dir)
+        import copydetect.utils  # noqa: F401  (its import is most of the cost)
+
+        while (item := queue.get()) is not None:
+            collector.add(*item)
+        send.send(("flagged", collector.flagged()))
+    except Exception as exc:  # noqa: BLE001  the grading process does the work instead
+        send.send(("error", f"{type(exc).__name__}: {exc}"))
 
 
 def _candidates(prints: dict[str, Any], common: set[int]) -> list[tuple[str, str]]:
