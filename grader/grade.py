@@ -527,6 +527,13 @@ def _worker_main(connection: Any, suites_env: str | None, cpu: int | None = None
         resource.setrlimit(resource.RLIMIT_AS, (WORKER_MEMORY, WORKER_MEMORY))
     except (ValueError, OSError):
         pass
+    # What every job needs, while the batch is still being planned: pytest and the plugin,
+    # and IPython's transformer (for a cell's magics).
+    import IPython.core.inputtransformer2  # noqa: F401
+
+    import grader.plugin  # noqa: F401
+    from grader import isolation
+
     connection.send("ready")
     while True:
         try:
@@ -535,12 +542,32 @@ def _worker_main(connection: Any, suites_env: str | None, cpu: int | None = None
             return
         if message is None:
             return
-        job, settings = message
+        if message[0] == "probe":
+            connection.send(_probe_here(message[1]))
+            continue
+        job, settings, walls = message
+        if walls is not None and settings.sandbox is not None:
+            # The grading process probed this host already: no probe child here.
+            isolation.HOST.trust(settings.sandbox, walls)
         if settings.secret_file is not None:
             from grader import hidden
 
             os.environ[hidden.SECRET_FILE_ENV] = settings.secret_file
         connection.send(grade_job(job, settings))
+
+
+def _probe_here(choice: str | None) -> tuple[str, Any, Any]:
+    """The mode :func:`~grader.isolation.method` chose, as ``("mode", mode, walls)``.
+
+    Or ``("error", why, None)`` if the mode asked for cannot run here.
+    """
+    from grader import isolation
+
+    try:
+        mode = isolation.method(choice)
+    except SandboxError as exc:
+        return ("error", str(exc), None)
+    return ("mode", mode, isolation.HOST.probed(mode))
 
 
 class _Worker:
@@ -554,9 +581,12 @@ class _Worker:
         self.connection = parent
         self.index: int | None = None
         self.deadline = 0.0
+        self.ready = False
 
     def wait_ready(self) -> _Worker:
         """Wait for the worker's first word; a worker that cannot start stops the batch."""
+        if self.ready:
+            return self
         if not (self.connection.poll(120) and self._receive_ready()):
             self.stop(kill=True)
             raise WorkerError(
@@ -569,13 +599,17 @@ class _Worker:
 
     def _receive_ready(self) -> bool:
         try:
-            return self.connection.recv() == "ready"
+            self.ready = self.connection.recv() == "ready"
         except (EOFError, OSError):
-            return False
+            self.ready = False
+        return self.ready
 
     def give(self, index: int, job: Job, settings: Settings) -> None:
+        from grader import isolation
+
         self.index, self.deadline = index, time.monotonic() + settings.budget + settings.grace
-        self.connection.send((job, settings))
+        walls = isolation.HOST.probed(settings.sandbox) if settings.sandbox else None
+        self.connection.send((job, settings, walls))
 
     def stop(self, *, kill: bool = False) -> None:
         if not kill:
@@ -590,6 +624,92 @@ class _Worker:
             self.process.kill()
             self.process.join(timeout=10)
         self.connection.close()
+
+
+_NOT_ASKED = object()
+
+
+class Workers:
+    """A batch's local grading workers, each kept to a CPU of its own where there are enough.
+
+    :func:`main` starts them before it plans the batch, so that their own start
+    (a fresh Python importing the grader and pytest, about 0.3 s) overlaps the
+    planning; :func:`grade_all` starts them itself otherwise.
+    """
+
+    def __init__(self, count: int) -> None:
+        import multiprocessing
+
+        self.context = multiprocessing.get_context("spawn")
+        self.cpus = _cpus_for(count)
+        self.slots = [_Worker(self.context, cpu) for cpu in self.cpus]
+        self._asked: Any = _NOT_ASKED
+        self._probing: list[_Worker] = []
+
+    def replace(self, slot: int) -> _Worker:
+        """A fresh worker, ready, in place of the one in ``slot`` (stopped already)."""
+        self.slots[slot] = _Worker(self.context, self.cpus[slot]).wait_ready()
+        return self.slots[slot]
+
+    def probe(self, choice: str | None) -> None:
+        """Ask each worker to probe the sandbox (:meth:`mode` has the first one's answer).
+
+        A worker's probe starts the template its own children are then forked
+        from, while this process plans the batch; probed here, it would start a
+        template of its own that grades nothing.
+        """
+        self._asked, self._probing = choice, []
+        for worker in self.slots:
+            try:
+                # Read once it is ready, without waiting here.
+                worker.connection.send(("probe", choice))
+                self._probing.append(worker)
+            except OSError:
+                break
+
+    def mode(self) -> str:
+        """The mode the first worker's probe chose (see :func:`~grader.isolation.method`).
+
+        Its walls are this process's probe from then on. A worker that failed
+        to answer leaves the probe to this process.
+
+        Raises
+        ------
+        SandboxError
+            If the mode asked for cannot run here.
+        """
+        from grader import isolation
+
+        answer = None
+        asked, self._asked = self._asked, _NOT_ASKED
+        answers = []
+        for worker in self._probing:
+            try:
+                answers.append(worker.wait_ready().connection.recv())
+            except (EOFError, OSError):
+                answers.append(None)
+        self._probing = []
+        answer = answers[0] if answers else None
+        if answer is None:
+            return method(None if asked is _NOT_ASKED else asked)
+        kind, value, walls = answer
+        if kind == "error":
+            raise SandboxError(value)
+        if walls is not None:
+            isolation.HOST.trust(value, walls)
+        return value
+
+    def keep(self, count: int) -> None:
+        """Stop the workers beyond the first ``count`` (a batch smaller than the pool)."""
+        for worker in self.slots[count:]:
+            worker.stop(kill=not worker.ready)
+        del self.slots[count:], self.cpus[count:]
+
+    def stop(self) -> None:
+        """Stop every worker: at once if it is grading, or has not started (nothing to keep)."""
+        for worker in self.slots:
+            worker.stop(kill=worker.index is not None or not worker.ready)
+        self.slots.clear()
 
 
 class WorkerError(RuntimeError):
@@ -609,6 +729,7 @@ def grade_all(
     jobs_count: int = 1,
     progress: bool = True,
     on_result: Callable[[int, SubmissionResult], None] | None = None,
+    workers: Workers | None = None,
     **options: Any,
 ) -> list[SubmissionResult]:
     """Grade the jobs with ``jobs_count`` worker processes; results in job order.
@@ -616,10 +737,10 @@ def grade_all(
     Every job runs in a worker, never in this process, so that a notebook that
     outlives its budget (plus :data:`KILL_GRACE`) can be stopped by killing its
     worker; its row says so and a fresh worker takes the next job.
-    ``on_result(index, result)`` is called as each job finishes.
+    ``on_result(index, result)`` is called as each job finishes. ``workers``,
+    started already, are used (and stopped) instead of ``jobs_count`` new ones.
     Without ``settings``, ``**options`` are the :class:`Settings` fields.
     """
-    import multiprocessing
     from multiprocessing.connection import wait
 
     from tqdm import tqdm
@@ -635,32 +756,32 @@ def grade_all(
         if on_result is not None:
             on_result(index, result)
 
-    context = multiprocessing.get_context("spawn")
     pending = list(range(len(jobs)))[::-1]
-    workers: list[_Worker] = []
+    pool = workers
     try:
-        count = min(jobs_count, len(jobs))
-        cpus = _cpus_for(count)
-        workers = [_Worker(context, cpus[slot]) for slot in range(count)]
-        for worker in workers:
+        if pool is None:
+            pool = Workers(min(jobs_count, len(jobs)))
+        pool.keep(len(jobs))
+        slots = pool.slots
+        for worker in slots:
             worker.wait_ready()
 
         def hand_out() -> None:
-            for worker in workers:
+            for worker in slots:
                 if worker.index is None and pending:
                     index = pending.pop()
                     worker.give(index, jobs[index], settings)
 
-        while pending or any(w.index is not None for w in workers):
+        while pending or any(w.index is not None for w in slots):
             hand_out()
-            busy = [w for w in workers if w.index is not None]
+            busy = [w for w in slots if w.index is not None]
             nearest = min(w.deadline for w in busy)
             ready = wait(
                 [w.connection for w in busy] + [w.process.sentinel for w in busy],
                 timeout=max(0.0, nearest - time.monotonic()),
             )
             arrived: list[tuple[int, SubmissionResult]] = []
-            for slot, worker in enumerate(workers):
+            for slot, worker in enumerate(slots):
                 if worker.index is None:
                     continue
                 index, job = worker.index, jobs[worker.index]
@@ -678,7 +799,7 @@ def grade_all(
                             "grader error: the grader's worker died while grading this notebook "
                             f"(exit code {worker.process.exitcode})",
                         )
-                        workers[slot] = worker = _Worker(context, cpus[slot]).wait_ready()
+                        worker = pool.replace(slot)
                 elif time.monotonic() >= worker.deadline:
                     result = _error_row(
                         job,
@@ -687,7 +808,7 @@ def grade_all(
                         "judging its answers); not graded",
                     )
                     worker.stop(kill=True)
-                    workers[slot] = worker = _Worker(context, cpus[slot]).wait_ready()
+                    worker = pool.replace(slot)
                 if result is not None:
                     worker.index = None
                     arrived.append((index, result))
@@ -697,8 +818,8 @@ def grade_all(
             for index, result in arrived:
                 finish(index, result)
     finally:
-        for worker in workers:
-            worker.stop(kill=worker.index is not None)
+        if pool is not None:
+            pool.stop()
         bar.close()
     return [r for r in results if r is not None]
 
@@ -960,8 +1081,54 @@ def main(
         raise ValueError(f"budget must be > 0; got {budget}")
     if hidden not in HIDDEN_CASES:
         raise ValueError(f"hidden must be one of {', '.join(HIDDEN_CASES)}; got {hidden!r}")
+    from grader import isolation
+
+    sandbox = isolation.normalize(sandbox)
     out = Path(out)
     check_out(out, submissions, force=force)
+    # The workers start now and import while the batch is planned below.
+    workers = Workers(jobs) if scheduler is None else None
+    try:
+        return _main(
+            submissions,
+            out,
+            workers,
+            timeout=timeout,
+            suites_dir=suites_dir,
+            progress=progress,
+            limits=limits,
+            hidden=hidden,
+            budget=budget,
+            sandbox=sandbox,
+            secret_file=secret_file,
+            name_from=name_from,
+            roster=roster,
+            lms=lms,
+            scheduler=scheduler,
+        )
+    finally:
+        if workers is not None:
+            workers.stop()
+
+
+def _main(
+    submissions: Sequence[str | os.PathLike[str]],
+    out: Path,
+    workers: Workers | None,
+    *,
+    timeout: float,
+    suites_dir: str | None,
+    progress: bool,
+    limits: Limits | None,
+    hidden: str,
+    budget: float,
+    sandbox: str | None,
+    secret_file: str | os.PathLike[str] | None,
+    name_from: str,
+    roster: str | os.PathLike[str] | None,
+    lms: bool,
+    scheduler: str | None,
+) -> list[SubmissionResult]:
     hide = [os.path.realpath(out), *(os.path.realpath(s) for s in submissions)]
     from grader import hidden as hidden_cases
 
@@ -981,6 +1148,12 @@ def main(
     solutions = Path(__file__).resolve().parent.parent / "solutions"
     if solutions.is_dir():
         hide.append(str(solutions))
+    # Which sandbox: the first worker probes it while this process plans the batch.
+    mode = None
+    if workers is None:
+        mode = method(sandbox)
+    else:
+        workers.probe(sandbox)
     scratch = exports.scratch()
     try:
         given: list[str] = []
@@ -1002,7 +1175,7 @@ def main(
             limits=limits or Limits(timeout=timeout),
             budget=budget,
             hide=tuple(hide),
-            sandbox=method(sandbox),
+            sandbox=mode if workers is None else workers.mode(),
             suites_dir=suites_dir,
             secret_file=None if secret_file is None else str(secret_file),
         )
@@ -1022,7 +1195,7 @@ def main(
                     )
                 else:
                     grade_all(
-                        batch, settings, jobs_count=jobs, progress=progress, on_result=reports.add
+                        batch, settings, progress=progress, on_result=reports.add, workers=workers
                     )
             finally:
                 # Whatever was graded is in grades.csv, even if the batch was interrupted.

@@ -807,6 +807,19 @@ class Isolation:
             self._probed[mode] = (problem, ()) if problem is not None else _probe(mode, keep_read)
         return self._probed[mode]
 
+    def probed(self, mode: str) -> tuple[str, ...] | None:
+        """The walls this object's probe of ``mode`` found; None if not probed, or not working."""
+        problem, walls = self._probed.get(mode, ("not probed", ()))
+        return walls if problem is None else None
+
+    def trust(self, mode: str, walls: Sequence[str]) -> None:
+        """Take ``walls`` as this host's probe of ``mode``, without starting a child.
+
+        For a grading worker on the host of the process that probed it (and
+        handed it out): the same host, user and files, so the same answer.
+        """
+        self._probed.setdefault(mode, (None, tuple(walls)))
+
     def warn(self, text: str) -> None:
         """Print ``text`` as a warning on stderr, once."""
         if text not in self._warned:

@@ -313,3 +313,66 @@ def test_each_worker_and_its_learners_processes_keep_to_a_cpu_of_their_own(tmp_p
     assert {json.loads(got)[0] for got in seen} <= set(allowed)
     if jobs == 2:
         assert len(seen) == 2
+
+
+PROBED_HERE = """
+import json, sys
+from grader import forkserver, isolation
+from grader.grade import main
+if __name__ == "__main__":
+    [row] = main([sys.argv[1]], sys.argv[2], jobs=2, suites_dir=sys.argv[3], progress=False)
+    print(json.dumps([len(forkserver.running()), isolation.HOST.probed(row.sandbox), row.walls]))
+"""
+
+
+def test_the_workers_probe_the_sandbox_and_the_grading_process_starts_no_template(tmp_path):
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    script = tmp_path / "probed_here.py"
+    script.write_text(PROBED_HERE)
+    notebook = write(tmp_path / "subs" / "ann" / "90_toy.ipynb", TOY_CORRECT)
+    project = Path(__file__).resolve().parents[2]
+    done = subprocess.run(
+        [sys.executable, str(script), str(notebook.parent.parent), str(tmp_path / "out"), SUITES],
+        capture_output=True,
+        text=True,
+        cwd=project,
+        timeout=120,
+    )
+    assert done.returncode == 0, done.stderr
+    templates, probed, walls = json.loads(done.stdout.splitlines()[-1])
+    # The mode was probed by a worker, whose template then forked the learner's child: this
+    # process took the walls it found and started no template (nor child) of its own.
+    assert templates == 0
+    assert probed and set(probed) <= set(walls)
+
+
+def test_a_sandbox_that_cannot_run_stops_the_batch_before_anything_is_graded(tmp_path, monkeypatch):
+    from grader.isolation import SandboxError
+
+    write(tmp_path / "subs" / "ann" / "90_toy.ipynb", TOY_CORRECT)
+    monkeypatch.setenv("PATH", str(tmp_path / "no-bwrap-here"))  # the workers inherit it
+    with pytest.raises(SandboxError, match=r"bubblewrap \(bwrap\) is not installed"):
+        main(
+            [tmp_path / "subs"],
+            tmp_path / "out",
+            suites_dir=str(SUITES),
+            sandbox="bubblewrap",
+            jobs=2,
+            progress=False,
+        )
+    assert not (tmp_path / "out" / "grades.csv").exists()
+
+
+def test_a_worker_that_dies_before_its_probe_leaves_the_probe_to_the_grading_process():
+    from grader import isolation
+
+    workers = grade.Workers(1)
+    try:
+        workers.slots[0].process.kill()
+        workers.probe("auto")
+        assert workers.mode() == isolation.method("auto")
+    finally:
+        workers.stop()
