@@ -28,6 +28,7 @@ import signal
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 CONTROLLERS = ("memory", "pids", "cpu", "cpuacct")
 _counter = itertools.count()
@@ -82,13 +83,23 @@ def _inside(hierarchy: _Hierarchy, path: str) -> Path:
 
 
 def _write(path: Path, value: str) -> None:
-    with open(path, "w") as file:
-        file.write(value)
+    # One write(2) of the whole value, as the kernel wants a cgroup file written.
+    fd = os.open(path, os.O_WRONLY)
+    try:
+        os.write(fd, value.encode())
+    finally:
+        os.close(fd)
 
 
 def _read(path: Path) -> str:
-    with open(path) as file:
-        return file.read()
+    fd = os.open(path, os.O_RDONLY)
+    try:
+        chunks = []
+        while chunk := os.read(fd, 1 << 16):
+            chunks.append(chunk)
+        return b"".join(chunks).decode()
+    finally:
+        os.close(fd)
 
 
 def _v2_parent() -> tuple[Path, set[str]] | None:
@@ -117,6 +128,19 @@ def _v2_parent() -> tuple[Path, set[str]] | None:
 
 
 _swept: set[Path] = set()
+_placement: tuple[int, tuple[Any, ...]] | None = None
+
+
+def _where() -> tuple[dict[str, str], tuple[Path, set[str]] | None, list[_Hierarchy]]:
+    """This process's own groups, its v2 parent and the hierarchies, read once per process.
+
+    A grading worker makes a group set per notebook; reading ``/proc/self/mountinfo``
+    and ``/proc/self/cgroup`` again for each was a third of its cost.
+    """
+    global _placement
+    if _placement is None or _placement[0] != os.getpid():
+        _placement = (os.getpid(), (_own_paths(), _v2_parent(), _mounts()))
+    return _placement[1]  # type: ignore[return-value]
 
 
 def _sweep(parent: Path) -> None:
@@ -169,9 +193,7 @@ class CGroup:
         # A grading process that was killed leaves its groups behind, and pids come back:
         # the random part keeps a new group from colliding with an old one's name.
         name = f"grader-{os.getpid()}-{next(_counter)}-{secrets.token_hex(4)}"
-        own = _own_paths()
-        v2 = _v2_parent()
-        mounts = _mounts()
+        own, v2, mounts = _where()
         made: dict[Path, Path] = {}
         for controller in CONTROLLERS:
             candidates: list[tuple[Path, int]] = []
