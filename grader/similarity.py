@@ -332,6 +332,8 @@ class InBackground:
     None when the process failed (the caller then does the work itself).
     """
 
+    ROWS_AT_ONCE = 50
+
     def __init__(self, suites_dir: str | None = None) -> None:
         import multiprocessing
 
@@ -346,6 +348,7 @@ class InBackground:
         self._process.start()
         send.close()
         self._receive = receive
+        self._rows: list[tuple[int, str, str | None, str | None]] = []
 
     @property
     def pid(self) -> int | None:
@@ -353,8 +356,16 @@ class InBackground:
         return self._process.pid
 
     def add(self, index: int, submission: str, notebook: str | None, path: str | None) -> None:
-        """Queue one graded notebook (:meth:`Collector.add`); never waits."""
-        self._queue.put((index, submission, notebook, path))
+        """Queue one graded notebook (:meth:`Collector.add`); never waits.
+
+        Rows go out :data:`ROWS_AT_ONCE` at a time: each hand-off wakes a thread of
+        this process and the collecting process, which costs the grading more
+        than the rows themselves.
+        """
+        self._rows.append((index, submission, notebook, path))
+        if len(self._rows) >= self.ROWS_AT_ONCE:
+            self._queue.put(self._rows)
+            self._rows = []
 
     def flagged(self) -> dict[str, Any] | None:
         """Wait for the process's :meth:`Collector.flagged`; None if it failed."""
@@ -362,6 +373,9 @@ class InBackground:
 
         answer = None
         try:
+            if self._rows:
+                self._queue.put(self._rows)
+                self._rows = []
             self._queue.put(None)
             wait([self._receive, self._process.sentinel])
             if self._receive.poll():
@@ -397,8 +411,9 @@ def _collect_in_background(queue: Any, send: Any, suites_dir: str | None) -> Non
         collector = Collector(suites_dir)
         import copydetect.utils  # noqa: F401  (its import is most of the cost)
 
-        while (item := queue.get()) is not None:
-            collector.add(*item)
+        while (rows := queue.get()) is not None:
+            for row in rows:
+                collector.add(*row)
         send.send(("flagged", collector.flagged()))
     except Exception as exc:  # noqa: BLE001  the grading process does the work instead
         send.send(("error", f"{type(exc).__name__}: {exc}"))
