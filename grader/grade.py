@@ -668,10 +668,10 @@ class Workers:
                 break
 
     def mode(self) -> str:
-        """The mode the first worker's probe chose (see :func:`~grader.isolation.method`).
+        """The mode the workers' probe chose (see :func:`~grader.isolation.method`).
 
-        Its walls are this process's probe from then on. A worker that failed
-        to answer leaves the probe to this process.
+        The first answer's walls are this process's probe from then on. If no
+        worker could answer, this process probes itself.
 
         Raises
         ------
@@ -680,16 +680,15 @@ class Workers:
         """
         from grader import isolation
 
-        answer = None
         asked, self._asked = self._asked, _NOT_ASKED
         answers = []
         for worker in self._probing:
             try:
                 answers.append(worker.wait_ready().connection.recv())
-            except (EOFError, OSError):
+            except (EOFError, OSError):  # a worker that cannot start stops the batch
                 answers.append(None)
         self._probing = []
-        answer = answers[0] if answers else None
+        answer = next((a for a in answers if a is not None), None)
         if answer is None:
             return method(None if asked is _NOT_ASKED else asked)
         kind, value, walls = answer

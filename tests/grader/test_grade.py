@@ -349,6 +349,17 @@ def test_the_workers_probe_the_sandbox_and_the_grading_process_starts_no_templat
     assert probed and set(probed) <= set(walls)
 
 
+def test_a_worker_that_cannot_start_stops_the_batch_at_the_probe():
+    workers = grade.Workers(1)
+    try:
+        workers.slots[0].process.kill()
+        workers.probe("auto")
+        with pytest.raises(grade.WorkerError, match="a grading worker could not start"):
+            workers.mode()
+    finally:
+        workers.stop()
+
+
 def test_a_sandbox_that_cannot_run_stops_the_batch_before_anything_is_graded(tmp_path, monkeypatch):
     from grader.isolation import SandboxError
 
@@ -371,7 +382,9 @@ def test_a_worker_that_dies_before_its_probe_leaves_the_probe_to_the_grading_pro
 
     workers = grade.Workers(1)
     try:
-        workers.slots[0].process.kill()
+        worker = workers.slots[0].wait_ready()
+        worker.process.kill()
+        worker.process.join(10)
         workers.probe("auto")
         assert workers.mode() == isolation.method("auto")
     finally:
