@@ -469,8 +469,12 @@ class KeptSuite:
             item.nodeid: tuple(inspect.signature(item.function).parameters)
             for item in (self.items if self.direct else ())
         }
+        # A case whose parameters are all immutable (numbers, strings, tuples of them)
+        # needs no fresh copy: nothing a run does can change them.
         self._params = [
-            copy.deepcopy(item.callspec.params) if hasattr(item, "callspec") else None
+            copy.deepcopy(item.callspec.params)
+            if hasattr(item, "callspec") and not _immutable(item.callspec.params)
+            else None
             for item in self.items
         ]
 
@@ -527,6 +531,29 @@ class KeptSuite:
         else:
             outcome = "failed"
         plugin.record(item, "call", outcome, exc)
+
+
+_ATOMS = frozenset({int, float, complex, str, bytes, bool, type(None)})
+
+
+def _immutable(params: dict[str, Any]) -> bool:
+    """Whether every value of ``params`` is an immutable atom, or a tuple of such (nested).
+
+    Atoms are the built-in numbers, strings and None, and numpy's scalars; exactly
+    those types, not a subclass (which could carry attributes of its own).
+    """
+
+    def atom(value: Any, depth: int = 0) -> bool:
+        kind = type(value)
+        if kind is tuple:
+            return depth < 8 and all(atom(v, depth + 1) for v in value)
+        if kind in _ATOMS:
+            return True
+        import numpy as np
+
+        return isinstance(value, np.generic) and kind.__module__ == "numpy"
+
+    return all(atom(v) for v in params.values())
 
 
 _PLAIN_MARKS = frozenset({QUESTION_MARK, PUBLIC_MARK, "parametrize"})
