@@ -35,7 +35,7 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from grader import intake
+from grader import intake, isolation
 from grader import notebook as nb
 from grader.intake import InputError, safe_name
 from grader.isolation import DEFAULT_TIMEOUT
@@ -532,7 +532,6 @@ def _worker_main(connection: Any, suites_env: str | None, cpu: int | None = None
     import IPython.core.inputtransformer2  # noqa: F401
 
     import grader.plugin  # noqa: F401
-    from grader import isolation
 
     connection.send("ready")
     while True:
@@ -561,8 +560,6 @@ def _probe_here(choice: str | None) -> tuple[str, Any, Any]:
 
     Or ``("error", why, None)`` if the mode asked for cannot run here.
     """
-    from grader import isolation
-
     try:
         mode = isolation.method(choice)
     except SandboxError as exc:
@@ -605,8 +602,6 @@ class _Worker:
         return self.ready
 
     def give(self, index: int, job: Job, settings: Settings) -> None:
-        from grader import isolation
-
         self.index, self.deadline = index, time.monotonic() + settings.budget + settings.grace
         walls = isolation.HOST.probed(settings.sandbox) if settings.sandbox else None
         self.connection.send((job, settings, walls))
@@ -678,8 +673,6 @@ class Workers:
         SandboxError
             If the mode asked for cannot run here.
         """
-        from grader import isolation
-
         asked, self._asked = self._asked, _NOT_ASKED
         answers = []
         for worker in self._probing:
@@ -1080,8 +1073,6 @@ def main(
         raise ValueError(f"budget must be > 0; got {budget}")
     if hidden not in HIDDEN_CASES:
         raise ValueError(f"hidden must be one of {', '.join(HIDDEN_CASES)}; got {hidden!r}")
-    from grader import isolation
-
     sandbox = isolation.normalize(sandbox)
     out = Path(out)
     check_out(out, submissions, force=force)
@@ -1147,11 +1138,13 @@ def _main(
     solutions = Path(__file__).resolve().parent.parent / "solutions"
     if solutions.is_dir():
         hide.append(str(solutions))
-    # Which sandbox: the first worker probes it while this process plans the batch.
+    # Which sandbox: the workers probe it while this process plans the batch (what is known
+    # without a child, as a grader that is not root, stops the batch here at once).
     mode = None
     if workers is None:
         mode = method(sandbox)
     else:
+        isolation.HOST.check(sandbox)
         workers.probe(sandbox)
     scratch = exports.scratch()
     try:

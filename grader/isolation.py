@@ -734,12 +734,26 @@ def forking(
     return Forking(method, key, config, hide, uid, workdir, [], missing)
 
 
+def _bwrap_missing() -> str | None:
+    """Why bubblewrap cannot be tried here at all, or None."""
+    if shutil.which("bwrap") is None or not sys.platform.startswith("linux"):
+        return "bubblewrap (bwrap) is not installed"
+    return None
+
+
+def _cannot_run(problems: list[str], fallback: str) -> str:
+    """The error when no mode can run: what stopped each, and what to do."""
+    return (
+        "; ".join([*problems, f"the fallback cannot run: {fallback}"])
+        + ". Install bubblewrap, grade as root, or pass --sandbox none to run learner "
+        "code in a plain subprocess anyway (no wall but rlimits)"
+    )
+
+
 def _probe(method: str, keep_read: bool) -> tuple[str | None, tuple[str, ...]]:
     """Whether ``method`` starts a working child here: (None, its walls) or (why not, ())."""
-    if method == "bubblewrap" and (
-        shutil.which("bwrap") is None or not sys.platform.startswith("linux")
-    ):
-        return "bubblewrap (bwrap) is not installed", ()
+    if method == "bubblewrap" and (missing := _bwrap_missing()) is not None:
+        return missing, ()
     from grader.channel import ChildProcess, Dead, Deadline, Garbled, Timeout, TooLarge
 
     try:
@@ -846,6 +860,34 @@ class Isolation:
             self._chosen[wanted] = self._choose(wanted)
         return self._chosen[wanted]
 
+    def check(self, choice: str | None = None) -> None:
+        """Raise what :meth:`method` would where that is known without starting a child.
+
+        Bubblewrap that is not installed and a fallback that cannot run here (a
+        grader that is not root, no seccomp) are known at once; whether a child
+        of a mode that can run does start is left to the probe (a grading
+        worker's, see :mod:`grader.grade`).
+
+        Raises
+        ------
+        SandboxError
+            As :meth:`method` does, for those cases.
+        """
+        wanted = normalize(choice)
+        if wanted == "none" or wanted in self._chosen:
+            return
+        problems = []
+        if wanted in ("auto", "bubblewrap"):
+            problem = _bwrap_missing()
+            if problem is None:
+                return
+            if wanted == "bubblewrap":
+                raise SandboxError(problem)
+            problems.append(problem)
+        problem, _ = self.fallback_needs()
+        if problem is not None:
+            raise SandboxError(_cannot_run(problems, problem))
+
     def _choose(self, wanted: str) -> str:
         if wanted == "none":
             self.warn(
@@ -863,11 +905,7 @@ class Isolation:
             problems.append(problem)
         problem, walls = self.probe("fallback")
         if problem is not None:
-            raise SandboxError(
-                "; ".join([*problems, f"the fallback cannot run: {problem}"])
-                + ". Install bubblewrap, grade as root, or pass --sandbox none to run learner "
-                "code in a plain subprocess anyway (no wall but rlimits)"
-            )
+            raise SandboxError(_cannot_run(problems, problem))
         why = f"{problems[0]}; " if problems else ""
         self.warn(
             f"{why}learner code runs in the fallback sandbox without namespaces, behind: "

@@ -519,6 +519,22 @@ def test_grader_sandbox_env_forces_a_mode(monkeypatch, value, mode):
         assert host.method() == mode
 
 
+def test_what_needs_no_child_is_checked_at_once(monkeypatch, tmp_path):
+    # What the grading process checks itself before its workers probe with a child.
+    host = sandbox.Isolation()
+    monkeypatch.setenv("PATH", str(tmp_path))  # no bwrap on it
+    with pytest.raises(sandbox.SandboxError, match=r"^bubblewrap \(bwrap\) is not installed$"):
+        host.check("bubblewrap")
+    monkeypatch.setattr(os, "geteuid", lambda: 1000)
+    with pytest.raises(
+        sandbox.SandboxError,
+        match=r"bubblewrap \(bwrap\) is not installed; the fallback cannot run: the grader "
+        "is not root.*pass --sandbox none",
+    ):
+        host.check("auto")
+    host.check("none")  # nothing to check, and no error
+
+
 def test_an_unknown_sandbox_is_a_clear_error():
     with pytest.raises(ValueError, match="sandbox must be one of auto, bubblewrap, fallback"):
         sandbox.method("docker")
