@@ -327,9 +327,11 @@ class InBackground:
     The class report's similarity costs a large class most of a second after
     its last notebook: copydetect's import alone brings matplotlib and IPython
     (0.6 s), and every graded notebook is read again (about 1 ms each). In a
-    process of its own at ``nice`` 19, that work fills the moments the grading
-    leaves a CPU idle. :meth:`flagged` returns what :func:`find` would, or
-    None when the process failed (the caller then does the work itself).
+    process of its own at idle priority (``SCHED_IDLE``, else ``nice`` 19),
+    that work fills the moments the grading leaves a CPU idle. :meth:`flagged`
+    returns what :func:`find` would, or None when the process failed (the
+    caller then does the work itself); while it waits, the process has a
+    normal priority again (:meth:`hurry`).
     """
 
     ROWS_AT_ONCE = 50
@@ -377,6 +379,7 @@ class InBackground:
                 self._queue.put(self._rows)
                 self._rows = []
             self._queue.put(None)
+            self.hurry()
             wait([self._receive, self._process.sentinel])
             if self._receive.poll():
                 kind, value = self._receive.recv()
@@ -386,6 +389,19 @@ class InBackground:
         finally:
             self.close()
         return answer
+
+    def hurry(self) -> None:
+        """Give the process a normal priority again.
+
+        It is waited for now; on a machine kept busy by other work, a process at
+        idle priority might never finish.
+        """
+        import os
+
+        try:
+            os.sched_setscheduler(self._process.pid, os.SCHED_OTHER, os.sched_param(0))
+        except (AttributeError, OSError):
+            pass
 
     def close(self) -> None:
         """Stop the process (at once: nothing of it is kept)."""

@@ -86,3 +86,18 @@ def test_the_background_process_is_gone_once_done(closed_by):
     getattr(background, closed_by)()
     with pytest.raises(ProcessLookupError):
         os.kill(pid, 0)
+
+
+def test_the_background_process_runs_at_idle_priority_until_it_is_waited_for():
+    import time
+
+    background = similarity.InBackground()
+    try:
+        deadline = time.monotonic() + 30
+        while os.sched_getscheduler(background.pid) != os.SCHED_IDLE:
+            assert time.monotonic() < deadline, "the process never went to idle priority"
+            time.sleep(0.01)
+        background.hurry()
+        assert os.sched_getscheduler(background.pid) == os.SCHED_OTHER
+    finally:
+        background.close()
