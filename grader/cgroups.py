@@ -21,6 +21,7 @@ then ``exec``\\ s the child (:func:`CGroup.wrap`).
 
 from __future__ import annotations
 
+import functools
 import itertools
 import os
 import secrets
@@ -28,7 +29,6 @@ import signal
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
 
 CONTROLLERS = ("memory", "pids", "cpu", "cpuacct")
 _counter = itertools.count()
@@ -128,7 +128,6 @@ def _v2_parent() -> tuple[Path, set[str]] | None:
 
 
 _swept: set[Path] = set()
-_placement: tuple[int, tuple[Any, ...]] | None = None
 
 
 def _where() -> tuple[dict[str, str], tuple[Path, set[str]] | None, list[_Hierarchy]]:
@@ -137,10 +136,12 @@ def _where() -> tuple[dict[str, str], tuple[Path, set[str]] | None, list[_Hierar
     A grading worker makes a group set per notebook; reading ``/proc/self/mountinfo``
     and ``/proc/self/cgroup`` again for each was a third of its cost.
     """
-    global _placement
-    if _placement is None or _placement[0] != os.getpid():
-        _placement = (os.getpid(), (_own_paths(), _v2_parent(), _mounts()))
-    return _placement[1]  # type: ignore[return-value]
+    return _where_of(os.getpid())
+
+
+@functools.lru_cache(maxsize=1)
+def _where_of(pid: int) -> tuple[dict[str, str], tuple[Path, set[str]] | None, list[_Hierarchy]]:
+    return _own_paths(), _v2_parent(), _mounts()
 
 
 def _sweep(parent: Path) -> None:

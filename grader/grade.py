@@ -621,9 +621,6 @@ class _Worker:
         self.connection.close()
 
 
-_NOT_ASKED = object()
-
-
 class Workers:
     """A batch's local grading workers, each kept to a CPU of its own where there are enough.
 
@@ -638,7 +635,6 @@ class Workers:
         self.context = multiprocessing.get_context("spawn")
         self.cpus = _cpus_for(count)
         self.slots = [_Worker(self.context, cpu) for cpu in self.cpus]
-        self._asked: Any = _NOT_ASKED
         self._probing: list[_Worker] = []
 
     def replace(self, slot: int) -> _Worker:
@@ -647,13 +643,13 @@ class Workers:
         return self.slots[slot]
 
     def probe(self, choice: str | None) -> None:
-        """Ask each worker to probe the sandbox (:meth:`mode` has the first one's answer).
+        """Ask each worker to probe the sandbox (:meth:`mode` has the first answer).
 
         A worker's probe starts the template its own children are then forked
         from, while this process plans the batch; probed here, it would start a
         template of its own that grades nothing.
         """
-        self._asked, self._probing = choice, []
+        self._probing = []
         for worker in self.slots:
             try:
                 # Read once it is ready, without waiting here.
@@ -662,8 +658,8 @@ class Workers:
             except OSError:
                 break
 
-    def mode(self) -> str:
-        """The mode the workers' probe chose (see :func:`~grader.isolation.method`).
+    def mode(self, choice: str | None) -> str:
+        """The mode the workers' probe of ``choice`` chose (see :func:`~grader.isolation.method`).
 
         The first answer's walls are this process's probe from then on. If no
         worker could answer, this process probes itself.
@@ -673,7 +669,6 @@ class Workers:
         SandboxError
             If the mode asked for cannot run here.
         """
-        asked, self._asked = self._asked, _NOT_ASKED
         answers = []
         for worker in self._probing:
             try:
@@ -683,7 +678,7 @@ class Workers:
         self._probing = []
         answer = next((a for a in answers if a is not None), None)
         if answer is None:
-            return method(None if asked is _NOT_ASKED else asked)
+            return method(choice)
         kind, value, walls = answer
         if kind == "error":
             raise SandboxError(value)
@@ -1076,49 +1071,6 @@ def main(
     sandbox = isolation.normalize(sandbox)
     out = Path(out)
     check_out(out, submissions, force=force)
-    # The workers start now and import while the batch is planned below.
-    workers = Workers(jobs) if scheduler is None else None
-    try:
-        return _main(
-            submissions,
-            out,
-            workers,
-            timeout=timeout,
-            suites_dir=suites_dir,
-            progress=progress,
-            limits=limits,
-            hidden=hidden,
-            budget=budget,
-            sandbox=sandbox,
-            secret_file=secret_file,
-            name_from=name_from,
-            roster=roster,
-            lms=lms,
-            scheduler=scheduler,
-        )
-    finally:
-        if workers is not None:
-            workers.stop()
-
-
-def _main(
-    submissions: Sequence[str | os.PathLike[str]],
-    out: Path,
-    workers: Workers | None,
-    *,
-    timeout: float,
-    suites_dir: str | None,
-    progress: bool,
-    limits: Limits | None,
-    hidden: str,
-    budget: float,
-    sandbox: str | None,
-    secret_file: str | os.PathLike[str] | None,
-    name_from: str,
-    roster: str | os.PathLike[str] | None,
-    lms: bool,
-    scheduler: str | None,
-) -> list[SubmissionResult]:
     hide = [os.path.realpath(out), *(os.path.realpath(s) for s in submissions)]
     from grader import hidden as hidden_cases
 
@@ -1138,13 +1090,11 @@ def _main(
     solutions = Path(__file__).resolve().parent.parent / "solutions"
     if solutions.is_dir():
         hide.append(str(solutions))
-    # Which sandbox: the workers probe it while this process plans the batch (what is known
-    # without a child, as a grader that is not root, stops the batch here at once).
-    mode = None
-    if workers is None:
-        mode = method(sandbox)
-    else:
-        isolation.HOST.check(sandbox)
+    # Which sandbox: what is known without a child (a grader that is not root) stops the
+    # batch here at once; the rest the workers probe, started now, while the batch is planned.
+    isolation.HOST.check(sandbox)
+    workers = Workers(jobs) if scheduler is None else None
+    if workers is not None:
         workers.probe(sandbox)
     scratch = exports.scratch()
     try:
@@ -1167,7 +1117,7 @@ def _main(
             limits=limits or Limits(timeout=timeout),
             budget=budget,
             hide=tuple(hide),
-            sandbox=mode if workers is None else workers.mode(),
+            sandbox=method(sandbox) if workers is None else workers.mode(sandbox),
             suites_dir=suites_dir,
             secret_file=None if secret_file is None else str(secret_file),
         )
@@ -1200,4 +1150,6 @@ def _main(
             reports.write_lms()
         return results
     finally:
+        if workers is not None:
+            workers.stop()
         exports.remove(scratch)

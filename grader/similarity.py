@@ -41,6 +41,7 @@ import importlib
 import inspect
 import io
 import keyword
+import os
 import tokenize
 from collections import Counter, defaultdict
 from collections.abc import Sequence
@@ -229,7 +230,7 @@ class Collector:
 
     def add(self, index: int, submission: str, notebook: str | None, path: str | None) -> None:
         """Gather one graded notebook (a row without an error)."""
-        suite = self.suites.get(notebook) if notebook is not None else None
+        suite = self.suites.get(notebook or "")
         if suite is None or not path:
             return
         functions = learner_functions(path, set(suite.questions))
@@ -396,8 +397,6 @@ class InBackground:
         It is waited for now; on a machine kept busy by other work, a process at
         idle priority might never finish.
         """
-        import os
-
         try:
             os.sched_setscheduler(self._process.pid, os.SCHED_OTHER, os.sched_param(0))
         except (AttributeError, OSError):
@@ -413,7 +412,6 @@ class InBackground:
 
 
 def _collect_in_background(queue: Any, send: Any, suites_dir: str | None) -> None:
-    import os
     import signal
 
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # the grading process handles Ctrl-C

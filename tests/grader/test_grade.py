@@ -355,7 +355,7 @@ def test_a_worker_that_cannot_start_stops_the_batch_at_the_probe():
         workers.slots[0].process.kill()
         workers.probe("auto")
         with pytest.raises(grade.WorkerError, match="a grading worker could not start"):
-            workers.mode()
+            workers.mode("auto")
     finally:
         workers.stop()
 
@@ -386,6 +386,6 @@ def test_a_worker_that_dies_before_its_probe_leaves_the_probe_to_the_grading_pro
         worker.process.kill()
         worker.process.join(10)
         workers.probe("auto")
-        assert workers.mode() == isolation.method("auto")
+        assert workers.mode("auto") == isolation.method("auto")
     finally:
         workers.stop()

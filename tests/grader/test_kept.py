@@ -94,31 +94,27 @@ def _write(folder, body, name="q92_kept.py"):
     return suite_for("92_kept", folder)
 
 
-def test_each_run_gets_fresh_parameters_even_when_a_case_changes_its_own(tmp_path):
+@pytest.mark.parametrize(
+    "parameters, changed, length",
+    [
+        ("'xs', [[1, 2]]", "xs", 2),
+        # Numbers, strings and tuples of them are not copied; a tuple that holds a list is.
+        ("'xs, n', [((1, [2]), 3.0)]", "xs[1]", 1),
+    ],
+    ids=["a list", "a list inside a tuple"],
+)
+def test_each_run_gets_fresh_parameters_even_when_a_case_changes_its_own(
+    tmp_path, parameters, changed, length
+):
+    arguments = parameters.split("'")[1]
     suite = _write(
         tmp_path,
-        "@question('f', 1)\n@pytest.mark.parametrize('xs', [[1, 2]])\n"
-        "def test_f(submission, xs):\n"
-        "    got = submission.f(list(xs))\n"
-        "    xs.append(0)\n"
-        "    if got != 2:\n        raise AssertionError(f'expected 2, got {got}')\n",
-    )
-    for _ in range(3):
-        run = run_cases(suite, NamespaceSubmission({"f": len}), keep=True)
-        assert run.error is None
-        assert [c.passed for q in run.questions for c in q.cases] == [True]
-
-
-def test_a_list_inside_a_tuple_parameter_is_fresh_at_each_run_too(tmp_path):
-    # Parameters of numbers, strings and tuples of them are not copied; a tuple that holds
-    # a list is, since the list can change.
-    suite = _write(
-        tmp_path,
-        "@question('f', 1)\n@pytest.mark.parametrize('xs, n', [((1, [2]), 3.0)])\n"
-        "def test_f(submission, xs, n):\n"
-        "    got = submission.f(list(xs[1]))\n"
-        "    xs[1].append(0)\n"
-        "    if got != 1:\n        raise AssertionError(f'expected 1, got {got}')\n",
+        f"@question('f', 1)\n@pytest.mark.parametrize({parameters})\n"
+        f"def test_f(submission, {arguments}):\n"
+        f"    got = submission.f(list({changed}))\n"
+        f"    {changed}.append(0)\n"
+        f"    if got != {length}:\n"
+        f"        raise AssertionError(f'expected {length}, got {{got}}')\n",
     )
     for _ in range(3):
         run = run_cases(suite, NamespaceSubmission({"f": len}), keep=True)
